@@ -1,0 +1,122 @@
+"""Instantaneous frequency and amplitude of an IMF by direct quadrature.
+
+Following Huang et al. (2009, "On instantaneous frequency"), the IMF is first
+amplitude-normalised: divided by a cubic-spline envelope through its absolute
+extrema, repeatedly, until every extremum sits at +-1.  The normalised IMF is
+then a pure frequency-modulated carrier cos(phase), so its quadrature is
+sqrt(1 - x_n^2) with the sign of the phase quadrant, and the phase follows
+from atan2 without any Hilbert transform.  This matters for the degree of
+nonlinearity: intra-wave frequency modulation violates Bedrosian's condition,
+and the Hilbert transform then reads roughly half the true modulation.
+
+The envelope must pass through parabolic-interpolated peaks (see
+``critical``); with raw sample peaks a pure cosine already shows a few per
+cent of spurious modulation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from .critical import Extrema, FloatArray, refined_extrema
+
+#: Minimum number of proper extrema needed to fit an envelope spline.
+MIN_ENVELOPE_EXTREMA = 4
+
+
+class QuadratureError(ValueError):
+    """The IMF cannot be normalised (too few extrema to bound it)."""
+
+
+@dataclass(frozen=True)
+class Quadrature:
+    """Direct-quadrature result on the IMF's sample grid."""
+
+    phase: FloatArray  #: unwrapped phase, rad
+    frequency: FloatArray  #: instantaneous frequency, Hz
+    amplitude: FloatArray  #: instantaneous amplitude (product of envelopes)
+    iterations: int  #: normalisation passes used
+
+
+def _envelope(ext: Extrema, n: int) -> FloatArray:
+    """Cubic spline through |extrema|, mirrored about the end extrema.
+
+    Mirroring two extrema past each end keeps the spline from swinging at the
+    window edges (those samples are trimmed later, but a negative or tiny
+    envelope there would blow up the division).
+    """
+    t, v = ext.times, np.abs(ext.values)
+    t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
+    v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
+    env = CubicSpline(t_all, v_all)(np.arange(n, dtype=float))
+    floor = 1e-3 * float(v.max())
+    return np.maximum(env, floor)
+
+
+def normalise(
+    imf: FloatArray, max_iter: int = 10, tol: float = 1e-6
+) -> tuple[FloatArray, FloatArray, int, Extrema]:
+    """Iteratively divide by the extremum envelope until extrema are at +-1.
+
+    Returns the normalised IMF (clipped to [-1, 1]), the amplitude (product of
+    all envelopes), the number of passes and the final refined extrema.
+    """
+    x = np.asarray(imf, dtype=float)
+    amplitude = np.ones_like(x)
+    ext = refined_extrema(x).proper()
+    passes = 0
+    while passes < max_iter:
+        if ext.count < MIN_ENVELOPE_EXTREMA:
+            raise QuadratureError(f"{ext.count} extrema, need {MIN_ENVELOPE_EXTREMA}")
+        if np.max(np.abs(np.abs(ext.values) - 1.0)) <= tol:
+            break
+        env = _envelope(ext, x.size)
+        x = x / env
+        amplitude = amplitude * env
+        passes += 1
+        ext = refined_extrema(x).proper()
+    return np.clip(x, -1.0, 1.0), amplitude, passes, ext
+
+
+def _quadrant_sign(ext: Extrema, n: int) -> FloatArray:
+    """+1 after a maximum (phase in (0, pi)), -1 after a minimum.
+
+    Taking the sign from the refined extremum times rather than from a
+    numerical slope avoids sign flips at samples right next to a peak, where
+    the slope is almost zero.
+    """
+    k = np.searchsorted(ext.times, np.arange(n, dtype=float), side="right") - 1
+    after_max = np.where(k >= 0, ext.is_max[np.maximum(k, 0)], ~ext.is_max[0])
+    return np.where(after_max, 1.0, -1.0)
+
+
+def direct_quadrature(
+    imf: FloatArray, fs: float, max_iter: int = 10, tol: float = 1e-6
+) -> Quadrature:
+    """Instantaneous phase, frequency (Hz) and amplitude of an IMF.
+
+    The IMF's mean is deliberately kept: removing it would shift the zero
+    level the normalisation relies on.
+    """
+    x_n, amplitude, passes, ext = normalise(imf, max_iter, tol)
+    s = _quadrant_sign(ext, x_n.size)
+    phase = np.unwrap(np.arctan2(s * np.sqrt(1.0 - x_n * x_n), x_n))
+    frequency = derivative(phase) * fs / (2.0 * np.pi)
+    return Quadrature(phase, frequency, amplitude, passes)
+
+
+def derivative(y: FloatArray) -> FloatArray:
+    """Per-sample derivative with a fourth-order central stencil.
+
+    Intra-wave modulation puts energy at twice the carrier frequency, where
+    the plain central difference already attenuates by sinc(2 w h) (about 2 %
+    at 20 samples per period); the five-point stencil keeps that below 0.05 %.
+    The two samples at each end fall back to numpy's gradient.
+    """
+    d = np.gradient(y)
+    if y.size >= 5:
+        d[2:-2] = (8.0 * (y[3:-1] - y[1:-3]) - (y[4:] - y[:-4])) / 12.0
+    return d

@@ -1,0 +1,117 @@
+"""Oracle tests of the DN estimator (EMD + direct quadrature + GZC)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from maglev_monitor.dn import DnParams, dn_stage, signal_dn
+from maglev_monitor.gzc import generalized_zero_crossing
+from maglev_monitor.quadrature import direct_quadrature
+
+FS = 200.0
+F0 = 5.13  # deliberately not commensurate with the sample rate
+T = np.arange(0.0, 8.0, 1.0 / FS)  # 41 periods
+W = 2.0 * np.pi * F0
+
+
+def modulated(e: float, t: np.ndarray = T, w: float = W) -> np.ndarray:
+    """cos(w t + e sin 2 w t): exact DN sqrt(2) e, f_z = w / 2 pi."""
+    return np.cos(w * t + e * np.sin(2.0 * w * t))
+
+
+def test_pure_cosine_dn_is_near_zero() -> None:
+    result = signal_dn(3.0 * np.cos(W * T + 0.4) + 1.5, FS)
+    assert result.valid, result.reason
+    assert result.value < 0.005
+
+
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
+def test_full_pipeline_reads_sqrt2_e(e: float) -> None:
+    result = signal_dn(modulated(e), FS)
+    assert result.valid, result.reason
+    assert result.value == pytest.approx(np.sqrt(2.0) * e, rel=0.03)
+
+
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
+def test_dn_stage_with_analytic_frequency(e: float) -> None:
+    t = np.arange(0.0, 40.0 / F0, 1.0 / FS)  # whole periods
+    freq = W * (1.0 + 2.0 * e * np.cos(2.0 * W * t)) / (2.0 * np.pi)
+    ones = np.ones_like(t)
+    value = dn_stage(freq, ones, ones * F0, ones)
+    assert value == pytest.approx(np.sqrt(2.0) * e, rel=0.005)
+
+
+@pytest.mark.parametrize("e", [0.05, 0.2])
+def test_direct_quadrature_tracks_analytic_frequency(e: float) -> None:
+    q = direct_quadrature(modulated(e), FS)
+    analytic = W * (1.0 + 2.0 * e * np.cos(2.0 * W * T)) / (2.0 * np.pi)
+    inner = slice(int(FS / F0), -int(FS / F0))
+    assert np.max(np.abs(q.frequency - analytic)[inner]) < 0.02 * F0
+    assert np.max(np.abs(q.amplitude - 1.0)[inner]) < 1e-3
+
+
+@pytest.mark.parametrize("f0", [0.9, 5.13, 17.3])
+def test_gzc_mean_frequency_of_pure_tone(f0: float) -> None:
+    f_z, a_z = generalized_zero_crossing(2.5 * np.cos(2 * np.pi * f0 * T)).on_grid(
+        T.size, FS
+    )
+    assert np.median(f_z) == pytest.approx(f0, rel=0.005)
+    assert np.max(np.abs(f_z / f0 - 1.0)) < 0.005
+    assert np.median(a_z) == pytest.approx(2.5, rel=0.005)
+
+
+def test_gzc_of_oracle_has_constant_mean_frequency() -> None:
+    f_z, _ = generalized_zero_crossing(modulated(0.2)).on_grid(T.size, FS)
+    assert np.max(np.abs(f_z / F0 - 1.0)) < 0.005
+
+
+def test_amplitude_modulation_contributes() -> None:
+    """An AM-only tone has IF = f_z, so DN stays small although IA varies."""
+    x = (1.0 + 0.3 * np.cos(0.2 * W * T)) * np.cos(W * T)
+    result = signal_dn(x, FS)
+    assert result.valid, result.reason
+    assert result.value < 0.05
+
+
+@pytest.mark.parametrize(
+    ("signal", "reason"),
+    [
+        (np.full(T.size, 9.81), "flat"),
+        (np.zeros(T.size), "flat"),
+        (np.where(T > 4.0, np.nan, np.cos(W * T)), "non-finite"),
+        (np.cos(W * T[:20]), "too short"),
+        (np.cos(2 * np.pi * 0.2 * T), "too few extrema"),
+        (np.r_[np.zeros(800), np.ones(800)], "too few extrema"),
+    ],
+)
+def test_degenerate_input_is_invalid_with_reason(signal: np.ndarray, reason: str) -> None:
+    result = signal_dn(signal, FS)
+    assert not result.valid
+    assert np.isnan(result.value)
+    assert reason in result.reason
+
+
+def test_arbitrary_input_never_raises() -> None:
+    rng = np.random.default_rng(7)
+    cases = [
+        rng.standard_normal(T.size),
+        np.cumsum(rng.standard_normal(T.size)),
+        np.sign(np.sin(W * T)),
+        np.cos(2 * np.pi * (0.5 + 3.0 * T) * T),
+        np.r_[np.cos(W * T[:800]), np.zeros(800)],
+        1e-300 * np.cos(W * T),
+        1e12 * np.cos(W * T) + 1e15,
+    ]
+    for x in cases:
+        result = signal_dn(x, FS, DnParams())
+        assert result.valid or result.reason
+        assert not result.valid or np.isfinite(result.value)
+
+
+def test_energy_weights_sum_to_one_and_exclude_residual() -> None:
+    x = np.cos(W * T) + 0.5 * np.cos(0.23 * W * T) + 0.1 * T
+    result = signal_dn(x, FS)
+    assert result.valid, result.reason
+    assert sum(imf.weight for imf in result.imfs) == pytest.approx(1.0)
+    assert all(imf.energy_share >= 0.01 for imf in result.imfs)
+    assert result.value < 0.05
