@@ -356,7 +356,8 @@ class TrackTable:
         """
         x, rail = _points(x, rail)
         u = (x - self.x0) / self.dx
-        if x.size and (u.min() < -1e-9 or u.max() > self.n - 1 + 1e-9):
+        # Written so that NaN positions fail the check too.
+        if x.size and not (u.min() >= -1e-9 and u.max() <= self.n - 1 + 1e-9):
             raise ValueError(
                 f"track position outside the tabulated range [{self.x0}, {self.x_end}] m: "
                 f"got [{x.min()}, {x.max()}]"

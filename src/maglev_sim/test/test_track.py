@@ -172,6 +172,8 @@ def test_table_rejects_positions_outside_range() -> None:
     table = load_track(COMBINED).tabulate(0.0, 100.0, 0.05)
     with pytest.raises(ValueError, match="outside the tabulated range"):
         table.evaluate(np.array([50.0, 100.5]), LEFT)
+    with pytest.raises(ValueError, match="outside the tabulated range"):
+        table.evaluate(np.array([50.0, np.nan]), LEFT)
     with pytest.raises(ValueError, match="rail"):
         table.evaluate(np.array([50.0]), np.array([2]))
 
