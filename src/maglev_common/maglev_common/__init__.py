@@ -1,0 +1,1 @@
+"""Shared ROS plumbing of the maglev nodes: start-up, shutdown and QoS."""

@@ -1,0 +1,40 @@
+"""QoS profiles shared by every maglev publisher and subscriber.
+
+Publishers and subscribers must agree on reliability and durability, so the
+profiles are defined once here instead of at each call site.
+"""
+
+from __future__ import annotations
+
+from rclpy.qos import (
+    DurabilityPolicy,
+    HistoryPolicy,
+    QoSProfile,
+    ReliabilityPolicy,
+)
+
+# Lockstep traffic (sensor frames, voltages): nothing may be lost, and a deep
+# queue absorbs a burst while a reader is busy.
+CONTROL_LOOP = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=100,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+# Data produced once or rarely whose latest value a late joiner needs
+# (vehicle layout, current alarm level): the ROS 2 "latched" idiom.
+LATCHED = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+# Monitoring streams (vibration, DN, status): reliable, volatile.
+MONITORING = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=50,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)

@@ -1,0 +1,102 @@
+"""Start-up and clean shutdown of maglev node processes.
+
+Every executable goes through :func:`run_nodes`, so SIGINT and SIGTERM end
+all of them the same way: the executor stops, each node's ``close()`` hook
+runs while the ROS context is still valid (so it can still log and publish
+final diagnostics or flush files), the nodes are destroyed and the process
+exits 0. A node that finishes its work (a simulator reaching its duration)
+calls :func:`request_stop` with the exit status it wants.
+"""
+
+from __future__ import annotations
+
+import signal
+import sys
+import threading
+from collections.abc import Callable, Sequence
+from types import FrameType
+
+import rclpy
+from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+NodeFactory = Callable[[Sequence[str]], Sequence[Node]]
+
+# How often the spin loop looks at the stop flag; bounds the shutdown latency.
+_STOP_POLL_SECONDS = 0.1
+
+
+class StartupError(Exception):
+    """A node cannot start (bad parameter, missing file): text for the user."""
+
+
+class _StopRequest:
+    """Process-wide stop flag set by signals or by a node that has finished."""
+
+    def __init__(self) -> None:
+        self.event = threading.Event()
+        self.status = 0
+        self.reason = ""
+
+    def set(self, status: int, reason: str) -> None:
+        if not self.event.is_set():
+            self.status, self.reason = status, reason
+            self.event.set()
+
+
+_stop = _StopRequest()
+
+
+def request_stop(status: int = 0, reason: str = "finished") -> None:
+    """Ask :func:`run_nodes` to end the process with ``status`` (first call wins)."""
+    _stop.set(status, reason)
+
+
+def _on_signal(signum: int, _frame: FrameType | None) -> None:
+    request_stop(0, signal.Signals(signum).name)
+
+
+def _close(node: Node) -> None:
+    close = getattr(node, "close", None)
+    if callable(close):
+        close()
+
+
+def spin_until_stopped(executor: Executor) -> None:
+    """Spin until :func:`request_stop` is called (by a signal or a node)."""
+    while not _stop.event.is_set() and rclpy.ok():
+        executor.spin_once(timeout_sec=_STOP_POLL_SECONDS)
+
+
+def run_nodes(
+    make_nodes: NodeFactory,
+    argv: Sequence[str] | None = None,
+    executor: Executor | None = None,
+) -> int:
+    """Create nodes with ``make_nodes(argv_without_ros_args)``, spin, clean up.
+
+    Returns the exit status: the one given to :func:`request_stop` (0 on a
+    signal), or 2 when start-up fails with a :class:`StartupError`.
+    """
+    args = list(sys.argv if argv is None else argv)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _on_signal)
+    nodes: Sequence[Node] = ()
+    try:
+        nodes = make_nodes(rclpy.utilities.remove_ros_args(args))
+        executor = executor or SingleThreadedExecutor()
+        for node in nodes:
+            executor.add_node(node)
+        spin_until_stopped(executor)
+    except StartupError as error:
+        print(f"[ERROR] {error}", file=sys.stderr)
+        request_stop(2, "start-up failed")
+    finally:
+        for node in nodes:
+            node.get_logger().info(f"shutting down ({_stop.reason or 'context ended'})")
+            _close(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return _stop.status

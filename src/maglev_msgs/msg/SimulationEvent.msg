@@ -1,0 +1,14 @@
+# Something an operator must know about: contact, a controller that stopped
+# answering or came back, rejected input.
+
+uint8 CONTACT=0
+uint8 CONTROLLER_TIMEOUT=1
+uint8 CONTROLLER_REJOINED=2
+uint8 MESSAGE_REJECTED=3
+uint8 RUN_FINISHED=4
+
+std_msgs/Header header       # stamp: simulation time of the event
+uint8 kind
+uint64 step
+int32 control_point_id       # -1 when not about one control point
+string text                  # human-readable description
