@@ -26,8 +26,9 @@ from dataclasses import dataclass, field
 import emd
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.interpolate import CubicSpline
 
-from .critical import FloatArray, refined_extrema
+from .critical import FloatArray, refined_extrema, zero_crossings
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
 
@@ -42,10 +43,14 @@ class DnParams:
     min_samples: int = 64  #: shorter windows are invalid
     min_extrema: int = 8  #: a window with fewer extrema is invalid
     min_kept_samples: int = 16  #: an IMF with fewer samples after trimming is skipped
+    min_periods: float = 3.0  #: IMFs with fewer periods in the window are ignored
     max_imfs: int = 8  #: upper bound on sifted IMFs (keeps cost bounded)
     normalise_max_iter: int = 10  #: direct-quadrature normalisation passes
     normalise_tol: float = 1e-6  #: extrema within this of +-1 end normalisation
     flat_rtol: float = 1e-9  #: std below this times max|x| counts as flat
+    min_samples_per_period: int = 32  #: coarser IMFs are spline-upsampled first
+    max_upsample: int = 8  #: upper bound on that upsampling factor
+    extend_fraction: float = 0.25  #: mirror this fraction of the window past each end
 
 
 @dataclass(frozen=True)
@@ -90,8 +95,12 @@ def dn_stage(
     return float(np.sqrt(np.mean(dev * dev)))
 
 
-def _check_window(x: FloatArray, params: DnParams) -> str:
-    """Reason the window cannot be analysed, or '' if it can."""
+def check_window(x: FloatArray, params: DnParams) -> str:
+    """Reason the window cannot be analysed, or '' if it can.
+
+    Cheap checks, done before any sifting, because emd raises on flat input
+    and a window without oscillation has no meaningful DN.
+    """
     if x.size < params.min_samples:
         return f"too short: {x.size} samples < {params.min_samples}"
     if not np.all(np.isfinite(x)):
@@ -107,56 +116,146 @@ def _check_window(x: FloatArray, params: DnParams) -> str:
     return ""
 
 
-def sift(x: FloatArray, max_imfs: int) -> FloatArray:
-    """IMFs of x as columns, residual excluded (emd.sift.sift, quietly)."""
+def mirror_extend(x: FloatArray, fraction: float) -> tuple[FloatArray, int]:
+    """Extend x past each end by mirroring about its first/last extremum.
+
+    Sifting grows spurious slow modes from the window ends, and with only a
+    few per cent of the energy they can still add tens of per cent to the
+    DN.  A signal continued by its mirror image about an extremum time is
+    smooth there (zero slope), so the ends sift like the interior.  Mirror
+    values come from a cubic spline, because the refined extremum time lies
+    between samples.  Samples outside the outer extrema are replaced by the
+    mirror too (they fall inside the trim).  Returns (extended, offset of
+    x[0] in it).
+    """
+    ext = refined_extrema(x)
+    n, length = x.size, int(fraction * x.size)
+    if length < 1 or ext.count < 2:
+        return x, 0
+    t0, t1 = float(ext.times[0]), float(ext.times[-1])
+    length = min(length, int(t1 - t0) - 1)
+    if length < 1:
+        return x, 0
+    spline = CubicSpline(np.arange(n, dtype=float), x)
+    grid = np.arange(-length, n + length, dtype=float)
+    mirrored = np.where(grid < t0, 2.0 * t0 - grid, np.where(grid > t1, 2.0 * t1 - grid, grid))
+    inside = (grid >= 0) & (grid < n) & (grid >= t0) & (grid <= t1)
+    values = spline(mirrored)
+    values[inside] = x[grid[inside].astype(int)]
+    return values, length
+
+
+def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0) -> FloatArray:
+    """IMFs of x as columns, residual excluded (emd.sift.sift, quietly).
+
+    With ``extend_fraction`` > 0 the window is mirror-extended first (see
+    ``mirror_extend``) and the IMFs cropped back to x's samples.
+    """
+    xe, offset = mirror_extend(x, extend_fraction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        imfs = emd.sift.sift(x, max_imfs=max_imfs, verbose="CRITICAL")
+        imfs = emd.sift.sift(xe, max_imfs=max_imfs, verbose="CRITICAL")
+    imfs = imfs[offset:offset + x.size]
     return imfs[:, :-1] if imfs.shape[1] > 1 else imfs
 
 
-def imf_dn(imf: FloatArray, fs: float, params: DnParams) -> tuple[float, float, int]:
-    """(DN, median local mean frequency in Hz, trim samples) of one IMF.
+def upsample_factor(imf: FloatArray, params: DnParams) -> int:
+    """Integer factor bringing the IMF to ``min_samples_per_period``."""
+    crossings = max(zero_crossings(imf).size, 1)
+    per_period = 2.0 * imf.size / crossings
+    factor = int(np.ceil(params.min_samples_per_period / per_period))
+    return int(np.clip(factor, 1, params.max_upsample))
+
+
+def upsample(x: FloatArray, factor: int) -> FloatArray:
+    """Cubic-spline interpolation onto a grid ``factor`` times finer.
+
+    Direct quadrature is limited by how well the peaks are located: at 16
+    samples per period the parabolic peak refinement alone costs about 2 %
+    of DN.  A spline (interpolation error ~ (w h)^4 / 384, local, no ringing
+    at the ends) recovers the waveform between samples cheaply; only the
+    IMF is upsampled, never the sifting.
+    """
+    if factor == 1:
+        return x
+    fine = np.arange((x.size - 1) * factor + 1, dtype=float) / factor
+    return CubicSpline(np.arange(x.size, dtype=float), x)(fine)
+
+
+def imf_trim(imf: FloatArray, fs: float, params: DnParams) -> int:
+    """Samples to drop at each end: trim_periods of the IMF's period, at least trim_min_s.
+
+    The period comes from the zero-crossing count, which is all that is
+    needed to step clear of the sifting's end effects.  An IMF with fewer
+    than ``min_periods`` periods in the window is trimmed away entirely: it
+    is below the window's resolution (typically a slow mode sifting grows
+    from the window ends) and an intra-wave measure needs whole waves.
+    """
+    crossings = zero_crossings(imf).size
+    if crossings < max(2.0, 2.0 * params.min_periods):
+        return imf.size
+    period_s = 2.0 * imf.size / (crossings * fs)
+    return int(np.ceil(max(params.trim_periods * period_s, params.trim_min_s) * fs))
+
+
+def imf_dn(imf: FloatArray, fs: float, params: DnParams, trim: int) -> tuple[float, float]:
+    """(DN, median local mean frequency in Hz) of one IMF, averaged inside the trim.
 
     Raises QuadratureError/GzcError/ValueError when the IMF cannot be analysed.
     """
+    factor = upsample_factor(imf, params)
+    imf, fs, trim = upsample(imf, factor), fs * factor, trim * factor
     q = direct_quadrature(imf, fs, params.normalise_max_iter, params.normalise_tol)
     f_z, a_z = generalized_zero_crossing(imf).on_grid(imf.size, fs)
-    f_dom = float(np.median(f_z))
+    keep = slice(trim, imf.size - trim)
+    f_dom = float(np.median(f_z[keep]))
     if not f_dom > 0.0:
         raise ValueError("no positive mean frequency")
-    trim = int(np.ceil(max(params.trim_periods / f_dom, params.trim_min_s) * fs))
-    keep = slice(trim, imf.size - trim)
-    if imf.size - 2 * trim < params.min_kept_samples:
-        raise ValueError(f"period {1 / f_dom:.3g} s too long for the window")
     value = dn_stage(q.frequency[keep], q.amplitude[keep], f_z[keep], a_z[keep])
-    return value, f_dom, trim
+    return value, f_dom
+
+
+def interior_shares(imfs: FloatArray, trims: list[int], min_kept: int) -> FloatArray:
+    """Share of each IMF in the mean power of its own trimmed interior.
+
+    Measuring energy inside the trim, not over the whole window, keeps the
+    spurious low-frequency modes that sifting grows at the window ends (a
+    few per cent of the raw energy, almost none inside) from taking weight.
+    IMFs too long for the window get no share.
+    """
+    power = np.zeros(imfs.shape[1])
+    for j, trim in enumerate(trims):
+        inner = imfs[trim:imfs.shape[0] - trim, j]
+        if inner.size >= min_kept:
+            power[j] = float(np.mean(inner * inner))
+    total = power.sum()
+    return power / total if total > 0 else power
 
 
 def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None) -> DnResult:
     """DN of a signal window sampled at fs: EMD, direct quadrature, GZC."""
     params = params or DnParams()
     x = np.asarray(x, dtype=float).ravel()
-    reason = _check_window(x, params)
+    reason = check_window(x, params)
     if reason:
         return DnResult.invalid(reason)
     try:
-        imfs = sift(x - x.mean(), params.max_imfs)
+        imfs = sift(x - x.mean(), params.max_imfs, params.extend_fraction)
     except Exception as exc:  # noqa: BLE001 -- emd raises assorted types; DN must not
         return DnResult.invalid(f"EMD failed: {type(exc).__name__}: {exc}")
-    energy = np.sum(imfs * imfs, axis=0)
-    share = energy / energy.sum()
+    trims = [imf_trim(imfs[:, j], fs, params) for j in range(imfs.shape[1])]
+    share = interior_shares(imfs, trims, params.min_kept_samples)
     parts: list[tuple[int, float, float, float, int]] = []
     skipped: list[str] = []
     for j in np.flatnonzero(share >= params.energy_share_min):
         try:
-            value, f_dom, trim = imf_dn(imfs[:, j], fs, params)
+            value, f_dom = imf_dn(imfs[:, j], fs, params, trims[j])
         except (QuadratureError, GzcError, ValueError) as exc:
             skipped.append(f"IMF {j}: {exc}")
             continue
-        parts.append((int(j), value, float(share[j]), f_dom, trim))
+        parts.append((int(j), value, float(share[j]), f_dom, trims[j]))
     if not parts:
-        return DnResult.invalid("no analysable IMF: " + "; ".join(skipped))
+        return DnResult.invalid("no analysable IMF: " + ("; ".join(skipped) or "window too short"))
     kept_energy = sum(p[2] for p in parts)
     imf_results = tuple(
         ImfDn(j, v, s, s / kept_energy, f, t) for j, v, s, f, t in parts

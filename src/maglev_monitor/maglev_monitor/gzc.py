@@ -68,7 +68,11 @@ def _critical_points(x: FloatArray) -> tuple[FloatArray, FloatArray]:
     mags = np.concatenate([np.abs(ext.values), np.zeros(zc.size)])
     is_ext = np.concatenate([np.ones(ext.count, bool), np.zeros(zc.size, bool)])
     order = np.argsort(times, kind="stable")
-    return times[order], np.where(is_ext[order], mags[order], np.nan)
+    times, mags = times[order], np.where(is_ext[order], mags[order], np.nan)
+    # A sample exactly at zero next to a plateau can yield coincident points;
+    # keep one so that no span has zero length.
+    distinct = np.concatenate([[True], np.diff(times) > 1e-9])
+    return times[distinct], mags[distinct]
 
 
 def generalized_zero_crossing(x: FloatArray) -> GzcResult:

@@ -41,19 +41,20 @@ class Quadrature:
     iterations: int  #: normalisation passes used
 
 
-def _envelope(ext: Extrema, n: int) -> FloatArray:
+def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
     """Cubic spline through |extrema|, mirrored about the end extrema.
 
     Mirroring two extrema past each end keeps the spline from swinging at the
-    window edges (those samples are trimmed later, but a negative or tiny
-    envelope there would blow up the division).
+    window edges.  Where the spline undershoots (a small extremum next to a
+    large one, typical of EMD end effects) it is raised to |x| so that the
+    envelope really envelops and no pass divides by a near-zero value.
     """
     t, v = ext.times, np.abs(ext.values)
     t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
     v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
-    env = CubicSpline(t_all, v_all)(np.arange(n, dtype=float))
+    env = CubicSpline(t_all, v_all)(np.arange(x.size, dtype=float))
     floor = 1e-3 * float(v.max())
-    return np.maximum(env, floor)
+    return np.maximum(env, np.maximum(np.abs(x), floor))
 
 
 def normalise(
@@ -73,7 +74,7 @@ def normalise(
             raise QuadratureError(f"{ext.count} extrema, need {MIN_ENVELOPE_EXTREMA}")
         if np.max(np.abs(np.abs(ext.values) - 1.0)) <= tol:
             break
-        env = _envelope(ext, x.size)
+        env = _envelope(ext, x)
         x = x / env
         amplitude = amplitude * env
         passes += 1
@@ -109,14 +110,17 @@ def direct_quadrature(
 
 
 def derivative(y: FloatArray) -> FloatArray:
-    """Per-sample derivative with a fourth-order central stencil.
+    """Per-sample derivative with a sixth-order central stencil.
 
-    Intra-wave modulation puts energy at twice the carrier frequency, where
-    the plain central difference already attenuates by sinc(2 w h) (about 2 %
-    at 20 samples per period); the five-point stencil keeps that below 0.05 %.
-    The two samples at each end fall back to numpy's gradient.
+    Intra-wave modulation puts the frequency deviation at twice the carrier
+    frequency, where the plain central difference already attenuates by
+    sinc(2 w h) (2 % at 20 samples per period, 10 % at 10).  The seven-point
+    stencil keeps the loss near 0.1 % at 16 samples per period, so channels
+    can be decimated close to their band.  The three samples at each end
+    fall back to numpy's gradient (they are trimmed before averaging).
     """
     d = np.gradient(y)
-    if y.size >= 5:
-        d[2:-2] = (8.0 * (y[3:-1] - y[1:-3]) - (y[4:] - y[:-4])) / 12.0
+    if y.size >= 7:
+        d[3:-3] = (45.0 * (y[4:-2] - y[2:-4]) - 9.0 * (y[5:-1] - y[1:-5])
+                   + (y[6:] - y[:-6])) / 60.0
     return d

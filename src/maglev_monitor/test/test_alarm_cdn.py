@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+
 from maglev_monitor.alarm import AlarmStateMachine, AlarmThresholds, Level
 from maglev_monitor.cdn import CdnComponent, combine
 from maglev_monitor.dn import DnResult

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from maglev_monitor.dn import DnParams, dn_stage, signal_dn
 from maglev_monitor.gzc import generalized_zero_crossing
 from maglev_monitor.quadrature import direct_quadrature

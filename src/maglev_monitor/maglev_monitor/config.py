@@ -1,0 +1,248 @@
+"""Monitor configuration: load and validate the YAML description.
+
+Everything an operator may want to tune -- channels and their decimated
+rates, CDN components, weights and rule, alarm thresholds and hysteresis,
+window, hop and the DN estimator's numerical settings -- is data in
+``config/monitor.yaml`` (the packaged default for the hs77 vehicle) or in a
+file of the same schema.  Validation happens once, on load, and every error
+names the file and the offending field, e.g.
+``monitor.yaml: channels[2].rate_hz: must be > 0``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from .alarm import AlarmThresholds
+from .cdn import RULES, CdnComponent
+from .dn import DnParams
+
+DEFAULT_CONFIG = "monitor.yaml"
+
+
+class ConfigError(ValueError):
+    """Invalid monitor configuration; the message names file and field."""
+
+
+@dataclass(frozen=True)
+class ChannelSource:
+    """Where the ROS adapter finds a channel: message field and element index."""
+
+    field: str
+    index: int = 0
+
+
+@dataclass(frozen=True)
+class ChannelConfig:
+    """One monitored signal."""
+
+    name: str
+    role: str  #: what it measures, e.g. 'vertical_carbody'
+    source: ChannelSource
+    rate_hz: float  #: rate the channel is decimated to before the DN
+
+
+@dataclass(frozen=True)
+class CdnConfig:
+    components: tuple[CdnComponent, ...]
+    rule: str = "weighted_mean"
+    min_components: int = 1
+
+
+@dataclass(frozen=True)
+class MonitorConfig:
+    """Validated monitor configuration."""
+
+    vehicle: str
+    source_rate_hz: float
+    window_s: float
+    hop_s: float
+    channels: tuple[ChannelConfig, ...]
+    cdn: CdnConfig
+    alarm: AlarmThresholds
+    dn: DnParams
+
+    @property
+    def window_samples(self) -> int:
+        return round(self.window_s * self.source_rate_hz)
+
+    @property
+    def hop_samples(self) -> int:
+        return round(self.hop_s * self.source_rate_hz)
+
+    def ratio(self, channel: ChannelConfig) -> Fraction:
+        """Decimation ratio target/source as an exact fraction."""
+        return Fraction(channel.rate_hz / self.source_rate_hz).limit_denominator(10_000)
+
+
+class _Node:
+    """A mapping in the YAML tree that knows its path, for error messages."""
+
+    def __init__(self, data: Any, origin: str, path: str) -> None:
+        self.origin, self.path = origin, path
+        if not isinstance(data, Mapping):
+            self.fail("", f"expected a mapping, got {type(data).__name__}")
+        self.data = data
+        self.used: set[str] = set()
+
+    def fail(self, key: str, message: str) -> None:
+        where = f"{self.path}.{key}" if self.path and key else (self.path or key)
+        raise ConfigError(f"{self.origin}: {where or '<top>'}: {message}")
+
+    def raw(self, key: str, default: Any = dataclasses.MISSING) -> Any:
+        self.used.add(key)
+        if key in self.data:
+            return self.data[key]
+        if default is dataclasses.MISSING:
+            self.fail(key, "required field missing")
+        return default
+
+    def number(self, key: str, default: Any = dataclasses.MISSING, *, positive: bool = False,
+               minimum: float | None = None, integer: bool = False) -> Any:
+        value = self.raw(key, default)
+        kind = int if integer else (int, float)
+        if isinstance(value, bool) or not isinstance(value, kind) or not math.isfinite(value):
+            self.fail(key, f"expected {'an integer' if integer else 'a number'}, got {value!r}")
+        if positive and value <= 0:
+            self.fail(key, f"must be > 0, got {value!r}")
+        if minimum is not None and value < minimum:
+            self.fail(key, f"must be >= {minimum}, got {value!r}")
+        return value if integer else float(value)
+
+    def text(self, key: str, default: Any = dataclasses.MISSING) -> str:
+        value = self.raw(key, default)
+        if not isinstance(value, str) or not value:
+            self.fail(key, f"expected a non-empty string, got {value!r}")
+        return value
+
+    def child(self, key: str, default: Any = dataclasses.MISSING) -> _Node:
+        return _Node(self.raw(key, default), self.origin, self._sub(key))
+
+    def items(self, key: str) -> list[_Node]:
+        value = self.raw(key)
+        if not isinstance(value, list) or not value:
+            self.fail(key, "expected a non-empty list")
+        return [_Node(v, self.origin, f"{self._sub(key)}[{i}]") for i, v in enumerate(value)]
+
+    def done(self) -> None:
+        """Reject unknown keys (they are usually typos)."""
+        extra = sorted(set(map(str, self.data)) - self.used)
+        if extra:
+            self.fail("", f"unknown field(s): {', '.join(extra)}")
+
+    def _sub(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+
+def _dn_params(node: _Node) -> DnParams:
+    values: dict[str, Any] = {}
+    for f in dataclasses.fields(DnParams):
+        integer = isinstance(f.default, int)
+        values[f.name] = node.number(f.name, f.default, integer=integer, minimum=0)
+    node.done()
+    return DnParams(**values)
+
+
+def _alarm(node: _Node) -> AlarmThresholds:
+    defaults = AlarmThresholds()
+    args = {k: node.number(k, getattr(defaults, k), minimum=0)
+            for k in ("warning", "critical", "hysteresis")}
+    node.done()
+    try:
+        return AlarmThresholds(**args)
+    except ValueError as exc:
+        node.fail("", str(exc))
+        raise
+
+
+def _channel(node: _Node, source_rate: float) -> ChannelConfig:
+    src = node.child("source")
+    source = ChannelSource(src.text("field"), src.number("index", 0, integer=True, minimum=0))
+    src.done()
+    rate = node.number("rate_hz", source_rate, positive=True)
+    if rate > source_rate:
+        node.fail("rate_hz", f"{rate} exceeds source_rate_hz {source_rate}")
+    ratio = Fraction(rate / source_rate).limit_denominator(10_000)
+    if not math.isclose(float(ratio) * source_rate, rate, rel_tol=1e-9):
+        node.fail("rate_hz", f"{rate} is not a rational fraction of {source_rate}")
+    channel = ChannelConfig(node.text("name"), node.text("role"), source, rate)
+    node.done()
+    return channel
+
+
+def _cdn(node: _Node, channels: set[str]) -> CdnConfig:
+    rule = node.text("rule", "weighted_mean")
+    if rule not in RULES:
+        node.fail("rule", f"{rule!r} is not one of {', '.join(sorted(RULES))}")
+    components = []
+    for item in node.items("components"):
+        name = item.text("channel")
+        if name not in channels:
+            item.fail("channel", f"{name!r} is not a configured channel")
+        components.append(CdnComponent(name, item.number("weight", 1.0, minimum=0)))
+        item.done()
+    if sum(c.weight for c in components) <= 0:
+        node.fail("components", "weights must not all be zero")
+    if len({c.channel for c in components}) != len(components):
+        node.fail("components", "a channel is listed twice")
+    count = node.number("min_components", 1, integer=True, minimum=1)
+    if count > len(components):
+        node.fail("min_components", f"{count} exceeds the {len(components)} components")
+    node.done()
+    return CdnConfig(tuple(components), rule, count)
+
+
+def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
+    """Validate a parsed YAML tree; ``origin`` names the file in errors."""
+    root = _Node(data, origin, "")
+    source_rate = root.number("source_rate_hz", 1000.0, positive=True)
+    window = root.number("window_s", 8.0, positive=True)
+    hop = root.number("hop_s", 1.0, positive=True)
+    for key, seconds in (("window_s", window), ("hop_s", hop)):
+        if not math.isclose(seconds * source_rate, round(seconds * source_rate)):
+            root.fail(key, f"{seconds} s is not a whole number of source samples")
+    if hop > window:
+        root.fail("hop_s", f"{hop} exceeds window_s {window}")
+    channels = tuple(_channel(n, source_rate) for n in root.items("channels"))
+    names = [c.name for c in channels]
+    if len(set(names)) != len(names):
+        root.fail("channels", "channel names must be unique")
+    config = MonitorConfig(
+        vehicle=root.text("vehicle", "hs77"),
+        source_rate_hz=source_rate,
+        window_s=window,
+        hop_s=hop,
+        channels=channels,
+        cdn=_cdn(root.child("cdn"), set(names)),
+        alarm=_alarm(root.child("alarm", {})),
+        dn=_dn_params(root.child("dn", {})),
+    )
+    root.done()
+    return config
+
+
+def load_config(path: str | Path | None = None) -> MonitorConfig:
+    """Load and validate a monitor YAML file (default: the packaged one)."""
+    if path is None:
+        resource = resources.files(__package__).joinpath("config", DEFAULT_CONFIG)
+        text, origin = resource.read_text(encoding="utf-8"), DEFAULT_CONFIG
+    else:
+        origin = str(path)
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"{origin}: cannot read: {exc.strerror}") from exc
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{origin}: invalid YAML: {exc}") from exc
+    return parse_config(data, origin)

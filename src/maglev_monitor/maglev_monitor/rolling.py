@@ -1,0 +1,171 @@
+"""Rolling-window DN/CDN monitor, independent of ROS.
+
+Samples arrive per channel at the source rate.  Each channel keeps the last
+window (default 8 s) in a ring buffer; every hop (default 1 s) each window
+is low-pass filtered and decimated to the channel's configured rate, its DN
+computed, the CDN combined from the component DNs, and every quantity's
+alarm state machine advanced.  A ROS node only has to map message fields to
+channel names and publish the returned updates.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from fractions import Fraction
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy.signal import resample_poly
+
+from .alarm import AlarmEvent, AlarmStateMachine, Level
+from .cdn import CdnResult, combine
+from .config import ChannelConfig, MonitorConfig, load_config
+from .critical import FloatArray
+from .dn import DnResult, check_window, signal_dn
+
+#: Source name of the CDN in alarm events and level maps.
+CDN_SOURCE = "CDN"
+
+
+class RingBuffer:
+    """Fixed-capacity float buffer keeping the most recent samples."""
+
+    def __init__(self, capacity: int) -> None:
+        if capacity <= 0:
+            raise ValueError(f"capacity must be > 0, got {capacity}")
+        self._data = np.full(capacity, np.nan)
+        self._head = 0  # next write position
+        self.count = 0  #: total samples ever written
+
+    @property
+    def capacity(self) -> int:
+        return self._data.size
+
+    @property
+    def full(self) -> bool:
+        return self.count >= self.capacity
+
+    def extend(self, samples: ArrayLike) -> None:
+        x = np.asarray(samples, dtype=float).ravel()[-self.capacity:]
+        n = x.size
+        first = min(n, self.capacity - self._head)
+        self._data[self._head:self._head + first] = x[:first]
+        self._data[:n - first] = x[first:]
+        self._head = (self._head + n) % self.capacity
+        self.count += np.asarray(samples).size
+
+    def values(self) -> FloatArray:
+        """Stored samples, oldest first (fewer than capacity until full)."""
+        ordered = np.roll(self._data, -self._head)
+        return ordered[-min(self.count, self.capacity):] if self.count else ordered[:0]
+
+
+def decimate(x: FloatArray, source_rate: float, target_rate: float) -> FloatArray:
+    """Anti-aliased rate change by a polyphase FIR (no-op at equal rates).
+
+    The mean is removed first and the ends are padded by a fitted line, so a
+    DC offset or trend does not ring into the window ends (the DN ignores
+    the mean anyway).
+    """
+    if target_rate == source_rate:
+        return x
+    ratio = Fraction(target_rate / source_rate).limit_denominator(10_000)
+    return resample_poly(x - x.mean(), ratio.numerator, ratio.denominator, padtype="line")
+
+
+@dataclass(frozen=True)
+class MonitorUpdate:
+    """Everything computed at one hop."""
+
+    time: float  #: s, time just after the window's last sample
+    channels: dict[str, DnResult]
+    cdn: CdnResult
+    levels: dict[str, Level]  #: per channel and CDN_SOURCE, after this hop
+    events: tuple[AlarmEvent, ...]  #: level changes at this hop
+    compute_s: float  #: wall time spent on this hop
+
+
+class Monitor:
+    """Rolling DN per channel, CDN and alarms, fed blocks of samples."""
+
+    def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0) -> None:
+        self.config = config or load_config()
+        self.start_time = start_time
+        n = self.config.window_samples
+        self._buffers = {c.name: RingBuffer(n) for c in self.config.channels}
+        sources = [c.name for c in self.config.channels] + [CDN_SOURCE]
+        self._alarms = {s: AlarmStateMachine(s, self.config.alarm) for s in sources}
+        self.samples_seen = 0
+
+    @property
+    def levels(self) -> dict[str, Level]:
+        return {s: m.level for s, m in self._alarms.items()}
+
+    def push(self, samples: Mapping[str, ArrayLike]) -> list[MonitorUpdate]:
+        """Append equal-length sample blocks per channel; return completed hops.
+
+        A configured channel absent from ``samples`` is filled with NaN, so
+        its DN reads invalid ('non-finite') until the window is clean again.
+        """
+        blocks = self._blocks(samples)
+        total = next(iter(blocks.values())).size if blocks else 0
+        updates: list[MonitorUpdate] = []
+        done = 0
+        while done < total:
+            step = min(total - done, self._samples_to_next_hop())
+            for name, buf in self._buffers.items():
+                buf.extend(blocks[name][done:done + step])
+            done += step
+            self.samples_seen += step
+            if self._at_hop():
+                updates.append(self.evaluate())
+        return updates
+
+    def evaluate(self) -> MonitorUpdate:
+        """DN, CDN and alarms over the current windows."""
+        t0 = _time.perf_counter()
+        now = self.start_time + self.samples_seen / self.config.source_rate_hz
+        dns = {c.name: self._channel_dn(c) for c in self.config.channels}
+        cfg = self.config.cdn
+        cdn = combine(dns, cfg.components, cfg.rule, cfg.min_components)
+        results: dict[str, DnResult | CdnResult] = {**dns, CDN_SOURCE: cdn}
+        events = []
+        for source, machine in self._alarms.items():
+            r = results[source]
+            event = machine.update(r.value, r.valid, r.reason, now)
+            if event is not None:
+                events.append(event)
+        return MonitorUpdate(now, dns, cdn, self.levels, tuple(events),
+                             _time.perf_counter() - t0)
+
+    def _channel_dn(self, channel: ChannelConfig) -> DnResult:
+        x = self._buffers[channel.name].values()
+        reason = check_window(x, self.config.dn)  # on raw samples: flatness is scale-relative
+        if reason:
+            return DnResult.invalid(reason)
+        x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
+        return signal_dn(x, channel.rate_hz, self.config.dn)
+
+    def _blocks(self, samples: Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
+        unknown = sorted(set(samples) - set(self._buffers))
+        if unknown:
+            raise ValueError(f"unknown channel(s): {', '.join(unknown)}")
+        arrays = {k: np.atleast_1d(np.asarray(v, dtype=float)).ravel()
+                  for k, v in samples.items()}
+        sizes = {a.size for a in arrays.values()}
+        if len(sizes) > 1:
+            raise ValueError(f"channel blocks differ in length: {sorted(sizes)}")
+        n = sizes.pop() if sizes else 0
+        return {name: arrays.get(name, np.full(n, np.nan)) for name in self._buffers}
+
+    def _samples_to_next_hop(self) -> int:
+        window, hop = self.config.window_samples, self.config.hop_samples
+        if self.samples_seen < window:
+            return window - self.samples_seen
+        return hop - (self.samples_seen - window) % hop
+
+    def _at_hop(self) -> bool:
+        window, hop = self.config.window_samples, self.config.hop_samples
+        return self.samples_seen >= window and (self.samples_seen - window) % hop == 0

@@ -1,0 +1,127 @@
+"""Rolling monitor: ring buffer, hop count and timestamps, decimation, alarms."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from maglev_monitor.alarm import Level
+from maglev_monitor.config import load_config
+from maglev_monitor.dn import signal_dn
+from maglev_monitor.rolling import CDN_SOURCE, Monitor, RingBuffer, decimate
+
+CONFIG = load_config()
+FS = CONFIG.source_rate_hz
+
+
+def oracle(e: float, seconds: float, f0: float = 3.1, start: float = 0.0) -> np.ndarray:
+    t = start + np.arange(round(seconds * FS)) / FS
+    w = 2 * np.pi * f0
+    return np.cos(w * t + e * np.sin(2 * w * t))
+
+
+def test_ring_buffer_keeps_latest_in_order() -> None:
+    buf = RingBuffer(5)
+    assert buf.values().size == 0
+    buf.extend([1, 2, 3])
+    np.testing.assert_array_equal(buf.values(), [1, 2, 3])
+    buf.extend([4, 5, 6, 7])
+    np.testing.assert_array_equal(buf.values(), [3, 4, 5, 6, 7])
+    buf.extend(np.arange(10, 22))
+    np.testing.assert_array_equal(buf.values(), [17, 18, 19, 20, 21])
+    assert buf.full and buf.count == 19
+
+
+def test_one_update_per_hop_with_timestamps() -> None:
+    monitor = Monitor(CONFIG, start_time=100.0)
+    seconds = 20.0
+    data = {c.name: oracle(0.05, seconds, f0=2.0 + i * 0.3) for i, c in
+            enumerate(CONFIG.channels)}
+    n = data[CONFIG.channels[0].name].size
+    updates = []
+    for start in range(0, n, 337):  # blocks that do not align with hops
+        updates += monitor.push({k: v[start:start + 337] for k, v in data.items()})
+    expected = int((seconds - CONFIG.window_s) / CONFIG.hop_s) + 1
+    assert len(updates) == expected
+    np.testing.assert_allclose([u.time for u in updates],
+                               100.0 + CONFIG.window_s + CONFIG.hop_s * np.arange(expected))
+    last = updates[-1]
+    assert set(last.channels) == {c.name for c in CONFIG.channels}
+    for name, dn in last.channels.items():
+        assert dn.valid, (name, dn.reason)
+        assert dn.value == pytest.approx(np.sqrt(2) * 0.05, rel=0.05), name
+    assert last.cdn.valid and last.levels[CDN_SOURCE] is Level.NORMAL
+
+
+def test_no_update_before_window_is_full() -> None:
+    monitor = Monitor(CONFIG)
+    block = {c.name: oracle(0.0, CONFIG.window_s - 0.001) for c in CONFIG.channels}
+    assert monitor.push(block) == []
+    assert len(monitor.push({c.name: [0.0] for c in CONFIG.channels})) == 1
+
+
+@pytest.mark.parametrize("rate", [50.0, 200.0])
+def test_decimation_preserves_in_band_oracle_dn(rate: float) -> None:
+    e = 0.1
+    x = oracle(e, CONFIG.window_s)
+    full = signal_dn(x, FS, CONFIG.dn)
+    low = signal_dn(decimate(x, FS, rate), rate, CONFIG.dn)
+    assert full.valid and low.valid
+    assert low.value == pytest.approx(np.sqrt(2) * e, rel=0.03)
+    assert low.value == pytest.approx(full.value, rel=0.01)
+
+
+def test_cdn_alarm_raised_and_cleared() -> None:
+    monitor = Monitor(CONFIG)
+    names = [c.name for c in CONFIG.channels]
+    events = []
+    t = 0.0
+    for e, seconds in ((0.03, 9.0), (0.2, 9.0), (0.03, 9.0)):
+        block = oracle(e, seconds, start=t)
+        t += seconds
+        for update in monitor.push(dict.fromkeys(names, block)):
+            events += [ev for ev in update.events if ev.source == CDN_SOURCE]
+    levels = [(ev.previous, ev.level) for ev in events]
+    n, w, c = Level.NORMAL, Level.WARNING, Level.CRITICAL
+    assert levels == [(n, w), (w, c), (c, w), (w, n)]
+    assert events[1].text.endswith("> 0.2: vibration may be unstable")
+    assert [ev.time for ev in events] == sorted(ev.time for ev in events)
+
+
+def test_missing_channel_reads_invalid_and_cdn_survives() -> None:
+    monitor = Monitor(CONFIG)
+    absent = CONFIG.cdn.components[0].channel
+    block = {c.name: oracle(0.05, CONFIG.window_s) for c in CONFIG.channels
+             if c.name != absent}
+    (update,) = monitor.push(block)
+    assert not update.channels[absent].valid
+    assert "non-finite" in update.channels[absent].reason
+    assert update.cdn.valid and absent in update.cdn.missing
+    assert update.levels[absent] is Level.NORMAL
+
+
+def test_flat_channels_give_invalid_cdn_not_alarm() -> None:
+    monitor = Monitor(CONFIG)
+    (update,) = monitor.push({c.name: np.full(CONFIG.window_samples, 9.81)
+                              for c in CONFIG.channels})
+    assert not update.cdn.valid and update.events == ()
+    assert all("flat" in dn.reason for dn in update.channels.values())
+
+
+def test_bad_blocks_rejected() -> None:
+    monitor = Monitor(CONFIG)
+    with pytest.raises(ValueError, match="unknown channel"):
+        monitor.push({"no_such_channel": [0.0]})
+    names = [c.name for c in CONFIG.channels]
+    with pytest.raises(ValueError, match="differ in length"):
+        monitor.push({names[0]: [0.0], names[1]: [0.0, 1.0]})
+
+
+def test_custom_window_and_hop() -> None:
+    config = dataclasses.replace(CONFIG, window_s=4.0, hop_s=0.5)
+    monitor = Monitor(config)
+    block = {c.name: oracle(0.0, 6.0) for c in config.channels}
+    updates = monitor.push(block)
+    assert [u.time for u in updates] == pytest.approx([4.0, 4.5, 5.0, 5.5, 6.0])
