@@ -26,9 +26,11 @@ def test_pure_cosine_dn_is_near_zero() -> None:
     assert result.value < 0.005
 
 
+@pytest.mark.parametrize("periods", [10, 41])
 @pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
-def test_full_pipeline_reads_sqrt2_e(e: float) -> None:
-    result = signal_dn(modulated(e), FS)
+def test_full_pipeline_reads_sqrt2_e(e: float, periods: int) -> None:
+    t = np.arange(0.0, periods / F0, 1.0 / FS)
+    result = signal_dn(modulated(e, t), FS)
     assert result.valid, result.reason
     assert result.value == pytest.approx(np.sqrt(2.0) * e, rel=0.03)
 
@@ -90,6 +92,13 @@ def test_degenerate_input_is_invalid_with_reason(signal: np.ndarray, reason: str
     assert not result.valid
     assert np.isnan(result.value)
     assert reason in result.reason
+
+
+@pytest.mark.parametrize("start", [0.0, 0.37, 12.0, 12.81])
+def test_window_start_phase_does_not_bias_dn(start: float) -> None:
+    """Mirror extension keeps sifting end effects out of the DN at any phase."""
+    result = signal_dn(modulated(0.1, T + start), FS)
+    assert result.value == pytest.approx(np.sqrt(2.0) * 0.1, rel=0.02)
 
 
 def test_arbitrary_input_never_raises() -> None:

@@ -16,6 +16,9 @@ dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
   trim_periods: 1.0        # drop one dominant period at each window end
   trim_min_s: 0.25         # ... and at least this (decimation/EMD edge effects)
+  min_periods: 3.0         # slower IMFs (< 3 periods per window) are ignored
+  extend_fraction: 0.25    # mirror-extend the window before sifting (end effects)
+  min_samples_per_period: 32   # coarser IMFs are spline-upsampled for quadrature
   min_samples: 64
   min_extrema: 8
   max_imfs: 8
