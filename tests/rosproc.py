@@ -1,0 +1,106 @@
+"""Real ROS processes for system tests: start, watch output, stop by PID.
+
+Tests wait on conditions (a line of output, a message) with timeouts, never
+on fixed sleeps, and every process a test starts is ended by its PID when
+the test finishes, whatever happened.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import threading
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+class RosProcess:
+    """A child process whose combined output is collected line by line."""
+
+    def __init__(self, command: Sequence[str], env: dict[str, str] | None = None, cwd: Path | None = None) -> None:
+        self.command = list(command)
+        self.lines: list[str] = []
+        self._changed = threading.Condition()
+        self.popen = subprocess.Popen(
+            self.command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1,
+            env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}, cwd=cwd,
+        )
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    @property
+    def pid(self) -> int:
+        return self.popen.pid
+
+    def _read(self) -> None:
+        assert self.popen.stdout is not None
+        for line in self.popen.stdout:
+            with self._changed:
+                self.lines.append(line.rstrip("\n"))
+                self._changed.notify_all()
+        with self._changed:
+            self._changed.notify_all()
+
+    @property
+    def output(self) -> str:
+        with self._changed:
+            return "\n".join(self.lines)
+
+    def wait_for_line(self, pattern: str, timeout: float = 30.0) -> re.Match[str]:
+        """The first output line matching ``pattern``; fails after ``timeout`` s."""
+        regex = re.compile(pattern)
+        deadline = time.monotonic() + timeout
+        checked = 0
+        with self._changed:
+            while True:
+                for line in self.lines[checked:]:
+                    match = regex.search(line)
+                    if match:
+                        return match
+                checked = len(self.lines)
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or (self.popen.poll() is not None and not self._reader.is_alive()):
+                    raise AssertionError(f"no line matching {pattern!r} within {timeout} s from "
+                                         f"{' '.join(self.command)}; output:\n{self.output_unlocked()}")
+                self._changed.wait(timeout=min(remaining, 0.5))
+
+    def output_unlocked(self) -> str:
+        return "\n".join(self.lines)
+
+    def wait(self, timeout: float = 60.0) -> int:
+        code = self.popen.wait(timeout=timeout)
+        self._reader.join(timeout=5.0)
+        return code
+
+    def stop(self, signum: int = signal.SIGINT, timeout: float = 20.0) -> int:
+        """Send ``signum`` to this PID, wait, escalate to SIGKILL if it hangs."""
+        if self.popen.poll() is None:
+            self.popen.send_signal(signum)
+            try:
+                return self.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.popen.kill()
+        return self.wait(timeout)
+
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process with this PID still runs (zombies count as ended)."""
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().split(") ")[-1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+def wait_until(condition, timeout: float, interval: float = 0.05, message: str = "condition") -> None:
+    """Poll ``condition()`` until true; fail after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"{message} not reached within {timeout} s")
+        time.sleep(interval)

@@ -1,0 +1,132 @@
+"""System tests of the workspace foundation: interfaces over DDS, ros2 run/launch/topic/node."""
+
+from __future__ import annotations
+
+import json
+import signal
+import textwrap
+from pathlib import Path
+
+import pytest
+from rosproc import REPO, RosProcess, pid_alive, wait_until
+
+pytestmark = pytest.mark.system
+
+MESSAGE_FILES = sorted(p.stem for p in (REPO / "src" / "maglev_msgs" / "msg").glob("*.msg"))
+
+
+def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
+    process = RosProcess(command)
+    try:
+        return process.wait(timeout), process.output
+    finally:
+        process.stop()
+
+
+def test_every_maglev_message_round_trips_between_two_processes(start) -> None:
+    relay = start("ros2", "run", "maglev_common", "interface_relay")
+    relay.wait_for_line(r"relaying \d+ maglev_msgs types")
+    code, output = run_to_end("ros2", "run", "maglev_common", "interface_probe", "--timeout", "30")
+    report = json.loads(output[output.index("{"):output.rindex("}") + 1])
+    assert sorted(report) == MESSAGE_FILES
+    assert report == {name: "equal" for name in MESSAGE_FILES}
+    assert code == 0
+
+
+@pytest.fixture
+def two_node_launch(tmp_path: Path) -> Path:
+    (tmp_path / "params.yaml").write_text(textwrap.dedent("""\
+        /demo/beat_a:
+          ros__parameters:
+            message: value-from-params-file
+            rate: 20.0
+        """))
+    launch = tmp_path / "two.launch.yaml"
+    launch.write_text(textwrap.dedent("""\
+        launch:
+        - arg:
+            name: greeting
+            default: hello
+        - node:
+            pkg: maglev_common
+            exec: heartbeat
+            name: beat_a
+            namespace: demo
+            output: screen
+            param:
+            - from: $(dirname)/params.yaml
+        - node:
+            pkg: maglev_common
+            exec: heartbeat
+            name: beat_b
+            namespace: demo
+            output: screen
+            param:
+            - name: message
+              value: $(var greeting)
+            - name: rate
+              value: 5.0
+        """))
+    return launch
+
+
+def echo_once(topic: str) -> str:
+    code, output = run_to_end("ros2", "topic", "echo", topic, "--once", "--timeout", "20")
+    assert code == 0, output
+    return output
+
+
+def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, two_node_launch: Path) -> None:
+    launch = start("ros2", "launch", str(two_node_launch), "greeting:=from-launch-argument")
+    pids = [int(launch.wait_for_line(rf"\[heartbeat-{k}\]: process started with pid \[(\d+)\]").group(1)) for k in (1, 2)]
+    launch.wait_for_line(r"\[demo\.beat_a\]: publishing")
+    launch.wait_for_line(r"\[demo\.beat_b\]: publishing")
+
+    code, nodes = run_to_end("ros2", "node", "list")
+    assert code == 0 and {"/demo/beat_a", "/demo/beat_b"} <= set(nodes.split())
+    assert "data: value-from-params-file" in echo_once("/demo/beat_a/heartbeat")
+    assert "data: from-launch-argument" in echo_once("/demo/beat_b/heartbeat")
+
+    assert launch.stop(signal.SIGINT) == 0
+    assert "process has finished cleanly" in launch.output
+    assert not [pid for pid in pids if pid_alive(pid)]
+
+
+def test_topic_info_and_hz_have_ros2cli_layout(start) -> None:
+    start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=beat", "-p", "rate:=50.0")
+    code, info = run_to_end("ros2", "topic", "info", "/beat/heartbeat")
+    assert code == 0
+    assert info.splitlines()[:3] == ["Type: std_msgs/msg/String", "Publisher count: 1", "Subscription count: 0"]
+    code, verbose = run_to_end("ros2", "topic", "info", "-v", "/beat/heartbeat")
+    assert "Endpoint type: PUBLISHER" in verbose and "Reliability: RELIABLE" in verbose
+    hz = start("ros2", "topic", "hz", "/beat/heartbeat")
+    rate = float(hz.wait_for_line(r"average rate: ([\d.]+)").group(1))
+    assert 40.0 < rate < 60.0
+    code, listing = run_to_end("ros2", "topic", "list", "-t")
+    assert "/beat/heartbeat [std_msgs/msg/String]" in listing.splitlines()
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("package, executable", [
+    ("maglev_sim", "simulator"), ("maglev_control", "pid_controller"), ("maglev_monitor", "monitor"),
+])
+def test_each_node_starts_logs_and_stops_cleanly(start, package: str, executable: str, signum: int) -> None:
+    node = start("ros2", "run", package, executable)
+    node.wait_for_line(r"\[INFO\]")
+    assert node.stop(signum) == 0
+    assert f"shutting down ({signal.Signals(signum).name})" in node.output
+
+
+def test_ros2_run_unknown_package_or_executable_fails_like_ros2cli() -> None:
+    code, output = run_to_end("ros2", "run", "no_such_package", "talker")
+    assert (code, output.strip()) == (1, "Package 'no_such_package' not found")
+    code, output = run_to_end("ros2", "run", "maglev_common", "no_such_executable")
+    assert (code, output.strip()) == (1, "No executable found")
+
+
+def test_malformed_launch_file_names_line_and_field(tmp_path: Path) -> None:
+    launch = tmp_path / "bad.launch.yaml"
+    launch.write_text("launch:\n- node:\n    pkg: maglev_common\n    exec: heartbeat\n    colour: red\n")
+    code, output = run_to_end("ros2", "launch", str(launch))
+    assert code == 1
+    assert f"{launch}:5: launch[0].node.colour: unknown field" in output
