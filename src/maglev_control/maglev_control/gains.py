@@ -1,0 +1,114 @@
+"""Controller gain sets: YAML files, validated on load.
+
+A gains file holds the control period and one gain block per control-point
+kind; the per-point plant data (nominal gap and current, resistance,
+limits) come from the simulator's control point layout::
+
+    control_period: 0.001          # s
+    levitation: {kp: 8000.0, ki: 40000.0, kd: 90.0, ka: 0.0, kc: 300.0}
+    guidance:   {kp: 8000.0, ki: 20000.0, kd: 40.0, ka: 0.0, kc: 60.0}
+
+Packaged sets are found by name (``hs77``), anything else by path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+from maglev_sim.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
+
+from .pid import CascadePID, Gains, PIDBank, PIDParams
+
+__all__ = ["GAIN_KEYS", "GainSet", "available_gains", "build_params", "load_gains",
+           "make_bank", "make_controllers"]
+
+GAIN_KEYS = ("kp", "ki", "kd", "ka", "kc")
+KINDS = ("levitation", "guidance")
+
+
+@dataclass(frozen=True)
+class GainSet:
+    """Gains per control-point kind plus the control period."""
+
+    control_period: float
+    by_kind: dict[str, Gains]
+    source: str = "<gains>"
+
+    def with_overrides(self, overrides: Mapping[str, Mapping[str, float]]) -> GainSet:
+        """Copy with some gains of some kinds replaced (already validated)."""
+        by_kind = dict(self.by_kind)
+        for kind, values in overrides.items():
+            by_kind[kind] = replace(by_kind[kind], **values)
+        return replace(self, by_kind=by_kind)
+
+
+def available_gains() -> list[str]:
+    """Names of the packaged gain sets."""
+    folder = resources.files("maglev_control") / "gains"
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def load_gains(name_or_path: str | Path, base_dir: Path | None = None) -> GainSet:
+    """Load a gain set by packaged name or path (relative to ``base_dir``)."""
+    text = str(name_or_path)
+    if not text.endswith((".yaml", ".yml")) and "/" not in text:
+        res = resources.files("maglev_control") / "gains" / f"{text}.yaml"
+        if not res.is_file():
+            raise ConfigError(text, "gains", f"unknown gain set; available: {available_gains()}")
+        source = f"gains/{text}.yaml"
+        return parse_gains(parse_yaml_text(res.read_text(encoding="utf-8"), source), source)
+    path = Path(text)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    return parse_gains(load_yaml_file(path), str(path))
+
+
+def parse_gains(data: Mapping[str, Any], source: str) -> GainSet:
+    """Validate a gains mapping."""
+    root = Fields(data, source)
+    root.raw("description", "")
+    period = root.number("control_period", positive=True)
+    by_kind = {}
+    for kind in KINDS:
+        if root.has(kind):
+            by_kind[kind] = Gains(**parse_gain_block(root.sub(kind), partial=False))
+    root.finish()
+    if not by_kind:
+        raise ConfigError(source, "levitation", "missing required field")
+    return GainSet(control_period=period, by_kind=by_kind, source=source)
+
+
+def parse_gain_block(f: Fields, partial: bool) -> dict[str, float]:
+    """Gain values of one block (all required unless ``partial``); all must be >= 0."""
+    values = {}
+    for key in GAIN_KEYS:
+        if partial and not f.has(key):
+            continue
+        values[key] = f.number(key, nonnegative=True)
+    f.finish()
+    return values
+
+
+def build_params(layout: Sequence[Any], gains: GainSet) -> list[PIDParams]:
+    """One PIDParams per control point, in control point id order."""
+    params = []
+    for cp in layout:
+        kind = cp["kind"] if isinstance(cp, Mapping) else cp.kind
+        if kind not in gains.by_kind:
+            raise ConfigError(gains.source, kind, f"no gains for {kind} control points")
+        params.append(PIDParams.from_layout(cp, gains.by_kind[kind], gains.control_period))
+    return params
+
+
+def make_controllers(layout: Sequence[Any], gains: GainSet) -> list[CascadePID]:
+    """One independent controller per control point (what the PID nodes run)."""
+    return [CascadePID(p) for p in build_params(layout, gains)]
+
+
+def make_bank(layout: Sequence[Any], gains: GainSet) -> PIDBank:
+    """All control points in one vectorised bank (in-process runner)."""
+    return PIDBank(build_params(layout, gains))

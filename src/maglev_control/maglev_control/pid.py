@@ -1,0 +1,154 @@
+"""Two-stage cascade PID law of one control point (pure Python, no numpy).
+
+Position loop (gap PID with acceleration feedback) -> current reference::
+
+    e     = gap - nominal_gap
+    i_ref = i0 + kp e + kd de/dt + ki integral(e) + ka a
+
+Current loop -> coil voltage::
+
+    u = R i_ref + kc (i_ref - i)
+
+``i_ref`` is limited to the converter's current range and ``u`` to the
+voltage limit. Anti-windup is conditional integration: the error integral
+is frozen while it would push an already saturated output further.
+``de/dt`` is the measured gap rate (no numerical differentiation) and ``a``
+the measured magnet acceleration along the gap-opening direction.
+
+The controller's state (the integral) depends only on the values passed to
+:meth:`CascadePID.update`, and the arithmetic is a fixed sequence of IEEE
+double operations, so a controller in another process fed the same numbers
+returns the same voltage bit for bit. :class:`PIDBank` evaluates many points
+at once with the identical operation order (for the in-process runner).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import Any
+
+__all__ = ["CascadePID", "Gains", "PIDBank", "PIDParams"]
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Controller gains of one control point.
+
+    kp A/m, ki A/(m s), kd A s/m, ka A s^2/m, kc V/A.
+    """
+
+    kp: float
+    ki: float
+    kd: float
+    ka: float
+    kc: float
+
+
+@dataclass(frozen=True)
+class PIDParams:
+    """Gains plus the plant data a controller needs (from the layout)."""
+
+    gains: Gains
+    nominal_gap: float  # m
+    nominal_current: float  # A, feed-forward i0
+    resistance: float  # ohm
+    voltage_limit: float  # V
+    current_min: float  # A
+    current_max: float  # A
+    dt: float  # s, control period
+
+    @classmethod
+    def from_layout(cls, layout: Any, gains: Gains, dt: float) -> PIDParams:
+        """Build from a control point layout (object with attributes or mapping)."""
+        get = layout.get if isinstance(layout, Mapping) else lambda k: getattr(layout, k)
+        return cls(gains=gains, nominal_gap=float(get("nominal_gap")),
+                   nominal_current=float(get("nominal_current")),
+                   resistance=float(get("resistance")), voltage_limit=float(get("voltage_limit")),
+                   current_min=float(get("current_min")), current_max=float(get("current_max")),
+                   dt=float(dt))
+
+    def with_gains(self, **changes: float) -> PIDParams:
+        """Copy with some gains replaced (run-time retuning)."""
+        return replace(self, gains=replace(self.gains, **changes))
+
+
+class CascadePID:
+    """Cascade PID of one control point; call :meth:`update` once per control period."""
+
+    __slots__ = ("params", "integral", "_c")
+
+    def __init__(self, params: PIDParams) -> None:
+        self.params = params
+        self.integral = 0.0
+        g = params.gains
+        self._c = (params.nominal_gap, params.dt, params.nominal_current, g.kp, g.kd, g.ki, g.ka,
+                   params.current_min, params.current_max, params.resistance, g.kc,
+                   params.voltage_limit)
+
+    def reset(self, integral: float = 0.0) -> None:
+        """Clear (or set) the integrator state."""
+        self.integral = float(integral)
+
+    def set_params(self, params: PIDParams) -> None:
+        """Change gains or limits, keeping the integral (bumpless for ki unchanged)."""
+        integral = self.integral
+        self.__init__(params)  # type: ignore[misc]
+        self.integral = integral
+
+    def update(self, gap: float, gap_rate: float, accel: float, current: float) -> float:
+        """Voltage for this control period from the point's own sensor values."""
+        d0, dt, i0, kp, kd, ki, ka, imin, imax, r, kc, umax = self._c
+        e = gap - d0
+        integ = self.integral + e * dt
+        i_ref = i0 + kp * e + kd * gap_rate + ki * integ + ka * accel
+        i_cmd = min(max(i_ref, imin), imax)
+        u = r * i_cmd + kc * (i_cmd - current)
+        u_cmd = min(max(u, -umax), umax)
+        high = i_ref > imax or u > umax
+        low = i_ref < imin or u < -umax
+        if not ((high and e > 0.0) or (low and e < 0.0)):
+            self.integral = integ
+        return u_cmd
+
+
+class PIDBank:
+    """Many :class:`CascadePID` evaluated together with numpy, same results bit for bit.
+
+    Every elementwise numpy operation here is the same correctly rounded IEEE
+    operation, in the same order, as in :meth:`CascadePID.update`.
+    """
+
+    def __init__(self, params: Sequence[PIDParams]) -> None:
+        import numpy as np  # only the bank needs numpy
+
+        self._np = np
+        col = lambda f: np.array([f(p) for p in params], dtype=np.float64)  # noqa: E731
+        self.d0 = col(lambda p: p.nominal_gap)
+        self.dt = col(lambda p: p.dt)
+        self.i0 = col(lambda p: p.nominal_current)
+        self.kp = col(lambda p: p.gains.kp)
+        self.kd = col(lambda p: p.gains.kd)
+        self.ki = col(lambda p: p.gains.ki)
+        self.ka = col(lambda p: p.gains.ka)
+        self.imin = col(lambda p: p.current_min)
+        self.imax = col(lambda p: p.current_max)
+        self.r = col(lambda p: p.resistance)
+        self.kc = col(lambda p: p.gains.kc)
+        self.umax = col(lambda p: p.voltage_limit)
+        self.integral = np.zeros(len(params))
+
+    def update(self, gap, gap_rate, accel, current):
+        """Voltages of all points (numpy array) from per-point sensor arrays."""
+        np = self._np
+        e = gap - self.d0
+        integ = self.integral + e * self.dt
+        i_ref = self.i0 + self.kp * e + self.kd * gap_rate + self.ki * integ + self.ka * accel
+        i_cmd = np.minimum(np.maximum(i_ref, self.imin), self.imax)
+        u = self.r * i_cmd + self.kc * (i_cmd - current)
+        u_cmd = np.minimum(np.maximum(u, -self.umax), self.umax)
+        high = (i_ref > self.imax) | (u > self.umax)
+        low = (i_ref < self.imin) | (u < -self.umax)
+        freeze = (high & (e > 0.0)) | (low & (e < 0.0))
+        self.integral = np.where(freeze, self.integral, integ)
+        return u_cmd
