@@ -31,8 +31,10 @@ def processes() -> Iterator[list[RosProcess]]:
 @pytest.fixture
 def start(processes: list[RosProcess]):
     """``start('ros2', 'run', ...)`` -> a tracked RosProcess."""
+
     def _start(*command: str, env: dict[str, str] | None = None) -> RosProcess:
         process = RosProcess(command, env=env)
         processes.append(process)
         return process
+
     return _start

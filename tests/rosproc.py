@@ -27,8 +27,13 @@ class RosProcess:
         self.lines: list[str] = []
         self._changed = threading.Condition()
         self.popen = subprocess.Popen(
-            self.command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1,
-            env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}, cwd=cwd,
+            self.command,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+            bufsize=1,
+            env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
+            cwd=cwd,
         )
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
@@ -65,8 +70,10 @@ class RosProcess:
                 checked = len(self.lines)
                 remaining = deadline - time.monotonic()
                 if remaining <= 0 or (self.popen.poll() is not None and not self._reader.is_alive()):
-                    raise AssertionError(f"no line matching {pattern!r} within {timeout} s from "
-                                         f"{' '.join(self.command)}; output:\n{self.output_unlocked()}")
+                    raise AssertionError(
+                        f"no line matching {pattern!r} within {timeout} s from "
+                        f"{' '.join(self.command)}; output:\n{self.output_unlocked()}"
+                    )
                 self._changed.wait(timeout=min(remaining, 0.5))
 
     def output_unlocked(self) -> str:

@@ -8,7 +8,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from rosproc import REPO, RosProcess, pid_alive, wait_until
+from rosproc import REPO, RosProcess, pid_alive
 
 pytestmark = pytest.mark.system
 
@@ -27,7 +27,7 @@ def test_every_maglev_message_round_trips_between_two_processes(start) -> None:
     relay = start("ros2", "run", "maglev_common", "interface_relay")
     relay.wait_for_line(r"relaying \d+ maglev_msgs types")
     code, output = run_to_end("ros2", "run", "maglev_common", "interface_probe", "--timeout", "30")
-    report = json.loads(output[output.index("{"):output.rindex("}") + 1])
+    report = json.loads(output[output.index("{") : output.rindex("}") + 1])
     assert sorted(report) == MESSAGE_FILES
     assert report == {name: "equal" for name in MESSAGE_FILES}
     assert code == 0
@@ -35,14 +35,17 @@ def test_every_maglev_message_round_trips_between_two_processes(start) -> None:
 
 @pytest.fixture
 def two_node_launch(tmp_path: Path) -> Path:
-    (tmp_path / "params.yaml").write_text(textwrap.dedent("""\
+    (tmp_path / "params.yaml").write_text(
+        textwrap.dedent("""\
         /demo/beat_a:
           ros__parameters:
             message: value-from-params-file
             rate: 20.0
-        """))
+        """)
+    )
     launch = tmp_path / "two.launch.yaml"
-    launch.write_text(textwrap.dedent("""\
+    launch.write_text(
+        textwrap.dedent("""\
         launch:
         - arg:
             name: greeting
@@ -66,7 +69,8 @@ def two_node_launch(tmp_path: Path) -> Path:
               value: $(var greeting)
             - name: rate
               value: 5.0
-        """))
+        """)
+    )
     return launch
 
 
@@ -78,7 +82,9 @@ def echo_once(topic: str) -> str:
 
 def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, two_node_launch: Path) -> None:
     launch = start("ros2", "launch", str(two_node_launch), "greeting:=from-launch-argument")
-    pids = [int(launch.wait_for_line(rf"\[heartbeat-{k}\]: process started with pid \[(\d+)\]").group(1)) for k in (1, 2)]
+    pids = [
+        int(launch.wait_for_line(rf"\[heartbeat-{k}\]: process started with pid \[(\d+)\]").group(1)) for k in (1, 2)
+    ]
     launch.wait_for_line(r"\[demo\.beat_a\]: publishing")
     launch.wait_for_line(r"\[demo\.beat_b\]: publishing")
 
@@ -107,9 +113,14 @@ def test_topic_info_and_hz_have_ros2cli_layout(start) -> None:
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("package, executable", [
-    ("maglev_sim", "simulator"), ("maglev_control", "pid_controller"), ("maglev_monitor", "monitor"),
-])
+@pytest.mark.parametrize(
+    "package, executable",
+    [
+        ("maglev_sim", "simulator"),
+        ("maglev_control", "pid_controller"),
+        ("maglev_monitor", "monitor"),
+    ],
+)
 def test_each_node_starts_logs_and_stops_cleanly(start, package: str, executable: str, signum: int) -> None:
     node = start("ros2", "run", package, executable)
     node.wait_for_line(r"\[INFO\]")

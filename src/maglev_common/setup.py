@@ -21,7 +21,7 @@ setup(
     zip_safe=False,
     maintainer="maglev maintainers",
     maintainer_email="maintainers@maglev.example.org",
-    description="Shared ROS plumbing of the maglev nodes: node start-up and shutdown, QoS profiles, interface test tools.",
+    description="Shared ROS plumbing of the maglev nodes: start-up, shutdown, QoS, interface checks.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

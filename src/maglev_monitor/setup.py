@@ -21,7 +21,7 @@ setup(
     zip_safe=False,
     maintainer="maglev maintainers",
     maintainer_email="maintainers@maglev.example.org",
-    description="Rolling Degree of Nonlinearity and CDN by the Hilbert-Huang transform (pure library), the monitor node and offline analysis.",
+    description="Rolling DN and CDN by the Hilbert-Huang transform, the monitor node and offline analysis.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

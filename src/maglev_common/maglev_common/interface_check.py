@@ -26,8 +26,14 @@ from maglev_common.runtime import run_nodes
 INTERFACE_PACKAGE = "maglev_msgs"
 
 _INT_LIMITS = {
-    "int8": 127, "uint8": 255, "int16": 32767, "uint16": 65535,
-    "int32": 2**31 - 1, "uint32": 2**32 - 1, "int64": 2**63 - 1, "uint64": 2**64 - 1,
+    "int8": 127,
+    "uint8": 255,
+    "int16": 32767,
+    "uint16": 65535,
+    "int32": 2**31 - 1,
+    "uint32": 2**32 - 1,
+    "int64": 2**63 - 1,
+    "uint64": 2**64 - 1,
 }
 
 
@@ -35,7 +41,8 @@ def message_types(package: str = INTERFACE_PACKAGE) -> dict[str, type]:
     """All message classes of ``package``, by name."""
     module = importlib.import_module(f"{package}.msg")
     return {
-        name: cls for name, cls in vars(module).items()
+        name: cls
+        for name, cls in vars(module).items()
         if isinstance(cls, type) and hasattr(cls, "get_fields_and_field_types")
     }
 
@@ -48,7 +55,7 @@ def _import_type(type_name: str) -> type:
 def _sample_value(field_type: str, seed: int) -> Any:
     """A distinctive value of a ROS field type, different for each seed."""
     if field_type.startswith("sequence<"):
-        inner = field_type[len("sequence<"):-1].split(",")[0]
+        inner = field_type[len("sequence<") : -1].split(",")[0]
         return [_sample_value(inner, seed * 7 + k) for k in range(3)]
     if field_type in ("float64", "double", "float32", "float"):
         return float(seed) + 0.25  # exact in float32 as well
@@ -110,8 +117,8 @@ def probe_main(argv: Sequence[str] | None = None) -> int:
     received: dict[str, Any] = {}
     for name, cls in message_types().items():
         node.create_subscription(
-            cls, f"/interface_relay/out/{name}",
-            lambda message, name=name: received.setdefault(name, message), LATCHED)
+            cls, f"/interface_relay/out/{name}", lambda message, name=name: received.setdefault(name, message), LATCHED
+        )
         node.create_publisher(cls, f"~/{name}", LATCHED).publish(sent[name])
     deadline = time.monotonic() + options.timeout
     while len(received) < len(sent) and time.monotonic() < deadline:

@@ -42,7 +42,9 @@ def build_parser() -> argparse.ArgumentParser:
         prog="ros2",
         description="ros2 is an extensible command-line tool for ROS 2 (maglev stand-in for ros2cli).",
     )
-    verbs = parser.add_subparsers(title="Commands", dest="verb", metavar="Call `ros2 <command> -h` for more detailed usage.")
+    verbs = parser.add_subparsers(
+        title="Commands", dest="verb", metavar="Call `ros2 <command> -h` for more detailed usage."
+    )
     for module in (run, launch, topic, node, bag):
         module.add_arguments(verbs)
     return parser
@@ -59,6 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args[:1] == ["run"]:
         # Everything after the executable belongs to it, --ros-args included.
         from maglev_ros2 import run
+
         return run.main_from_argv(args[1:])
     options = parser.parse_args(args)
     if options.verb is None:

@@ -32,8 +32,10 @@ def graph_node(spin_time: float = DEFAULT_SPIN_TIME) -> Iterator[Node]:
 
 
 def _graph_snapshot(node: Node) -> tuple:
-    return (tuple(sorted((name, tuple(types)) for name, types in node.get_topic_names_and_types())),
-            tuple(sorted(node.get_node_names_and_namespaces())))
+    return (
+        tuple(sorted((name, tuple(types)) for name, types in node.get_topic_names_and_types())),
+        tuple(sorted(node.get_node_names_and_namespaces())),
+    )
 
 
 def _settle(node: Node, spin_time: float) -> None:

@@ -30,11 +30,25 @@ _print_lock = threading.Lock()
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
     parser = verbs.add_parser("launch", help="Run a launch file")
-    parser.add_argument("package_name", help="Name of the ROS package which contains the launch file, or the launch file path")
+    parser.add_argument(
+        "package_name", help="Name of the ROS package which contains the launch file, or the launch file path"
+    )
     parser.add_argument("launch_file_name", nargs="?", help="Name of the launch file")
     parser.add_argument("launch_arguments", nargs="*", help="Arguments to the launch file; '<name>:=<value>'")
-    parser.add_argument("-s", "--show-args", "--show-arguments", action="store_true", help="Show arguments that may be given to the launch file")
-    parser.add_argument("-p", "--print", "--print-description", action="store_true", help="Print the launch description to the console without launching it")
+    parser.add_argument(
+        "-s",
+        "--show-args",
+        "--show-arguments",
+        action="store_true",
+        help="Show arguments that may be given to the launch file",
+    )
+    parser.add_argument(
+        "-p",
+        "--print",
+        "--print-description",
+        action="store_true",
+        help="Print the launch description to the console without launching it",
+    )
     parser.set_defaults(handler=main)
 
 
@@ -52,7 +66,10 @@ def _find_file(package_or_path: str, file_name: str | None) -> Path:
     share = package_share(package_or_path)
     candidates = sorted(p for p in share.rglob(file_name) if p.is_file())
     if not candidates:
-        raise LookupError_(f"file '{file_name}' was not found in the share directory of package '{package_or_path}' which is at '{share}'")
+        raise LookupError_(
+            f"file '{file_name}' was not found in the share directory of package "
+            f"'{package_or_path}' which is at '{share}'"
+        )
     return candidates[0]
 
 
@@ -79,11 +96,25 @@ class _Process:
 
     def __init__(self, spec: launch_file.NodeSpec, label: str, log_dir: Path, env: dict[str, str]) -> None:
         self.spec, self.label = spec, label
-        self.popen = subprocess.Popen(spec.command, env=child_environment({**env, **spec.env}),
-                                      stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, bufsize=1)
+        self.popen = subprocess.Popen(
+            spec.command,
+            env=child_environment({**env, **spec.env}),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            bufsize=1,
+        )
         self.threads = [
-            threading.Thread(target=self._copy, args=(self.popen.stdout, log_dir / f"{label}-stdout.log", spec.output != "log", sys.stdout), daemon=True),
-            threading.Thread(target=self._copy, args=(self.popen.stderr, log_dir / f"{label}-stderr.log", True, sys.stderr), daemon=True),
+            threading.Thread(
+                target=self._copy,
+                args=(self.popen.stdout, log_dir / f"{label}-stdout.log", spec.output != "log", sys.stdout),
+                daemon=True,
+            ),
+            threading.Thread(
+                target=self._copy,
+                args=(self.popen.stderr, log_dir / f"{label}-stderr.log", True, sys.stderr),
+                daemon=True,
+            ),
         ]
         for thread in self.threads:
             thread.start()
@@ -109,7 +140,12 @@ def _report_exit(process: _Process, code: int) -> None:
     if code == 0:
         log("INFO", process.label, f"process has finished cleanly [pid {pid}]")
     else:
-        log("ERROR", process.label, f"process has died [pid {pid}, exit code {code}, cmd '{' '.join(process.spec.command)}'].", sys.stderr)
+        log(
+            "ERROR",
+            process.label,
+            f"process has died [pid {pid}, exit code {code}, cmd '{' '.join(process.spec.command)}'].",
+            sys.stderr,
+        )
 
 
 def execute(description: launch_file.LaunchDescription) -> int:
@@ -122,7 +158,11 @@ def execute(description: launch_file.LaunchDescription) -> int:
     def on_signal(signum: int, _frame: object) -> None:
         if not stopping.is_set():
             name = signal.Signals(signum).name
-            log("WARNING", "launch", f"user interrupted with ctrl-c ({name})" if signum == signal.SIGINT else f"received {name}")
+            log(
+                "WARNING",
+                "launch",
+                f"user interrupted with ctrl-c ({name})" if signum == signal.SIGINT else f"received {name}",
+            )
             stopping.set()
 
     for signum in (signal.SIGINT, signal.SIGTERM):

@@ -147,7 +147,9 @@ def _read(path: Path) -> list[Any]:
         raise LaunchFileError(path, 1, "launch", "the file must be a mapping with the single key 'launch'")
     actions = document["launch"]
     if not isinstance(actions, list):
-        raise LaunchFileError(path, getattr(document, "key_lines", {}).get("launch"), "launch", "must be a list of actions")
+        raise LaunchFileError(
+            path, getattr(document, "key_lines", {}).get("launch"), "launch", "must be a list of actions"
+        )
     return actions
 
 
@@ -157,7 +159,11 @@ def _load_into(description: LaunchDescription, path: Path, arguments: dict[str, 
     for index, action in enumerate(_read(path)):
         where = f"launch[{index}]"
         if not isinstance(action, _Mapping) or len(action) != 1:
-            raise context.error(getattr(action, "line", None), where, "each action is a mapping with one key (arg, let, node, include, set_env)")
+            raise context.error(
+                getattr(action, "line", None),
+                where,
+                "each action is a mapping with one key (arg, let, node, include, set_env)",
+            )
         kind, body = next(iter(action.items()))
         line = action.line
         if not isinstance(body, _Mapping):
@@ -177,18 +183,32 @@ def _require(context: _Context, body: _Mapping, key: str, where: str) -> Any:
     return context.substitute(body[key], body.key_lines.get(key, body.line), f"{where}.{key}")
 
 
+def _optional(context: _Context, body: _Mapping, key: str, where: str, default: Any = None) -> Any:
+    """A field's value after substitution, errors pointing at the field's own line."""
+    return context.substitute(body.get(key, default), body.key_lines.get(key, body.line), f"{where}.{key}")
+
+
 def _check_keys(context: _Context, body: _Mapping, allowed: set[str], where: str) -> None:
     for key in body:
         if key not in allowed:
-            raise context.error(body.key_lines.get(key, body.line), f"{where}.{key}",
-                                f"unknown field; allowed: {', '.join(sorted(allowed))}")
+            raise context.error(
+                body.key_lines.get(key, body.line),
+                f"{where}.{key}",
+                f"unknown field; allowed: {', '.join(sorted(allowed))}",
+            )
 
 
-def _arg(description: LaunchDescription, context: _Context, body: _Mapping, where: str,
-         pending: dict[str, str], top_level: bool) -> None:
+def _arg(
+    description: LaunchDescription,
+    context: _Context,
+    body: _Mapping,
+    where: str,
+    pending: dict[str, str],
+    top_level: bool,
+) -> None:
     _check_keys(context, body, {"name", "default", "description"}, where)
     name = str(_require(context, body, "name", where))
-    default = context.substitute(body.get("default"), body.line, f"{where}.default")
+    default = _optional(context, body, "default", where)
     if name in pending:
         value = pending.pop(name)
     elif default is not None:
@@ -197,24 +217,43 @@ def _arg(description: LaunchDescription, context: _Context, body: _Mapping, wher
         raise context.error(body.line, where, f"launch argument '{name}' has no default; give it as {name}:=<value>")
     context.variables[name] = value
     if top_level:
-        description.arguments.append(LaunchArgument(name, None if default is None else str(default),
-                                                    str(body.get("description", ""))))
+        description.arguments.append(
+            LaunchArgument(name, None if default is None else str(default), str(body.get("description", "")))
+        )
 
 
-def _let(description: LaunchDescription, context: _Context, body: _Mapping, where: str,
-         pending: dict[str, str], top_level: bool) -> None:
+def _let(
+    description: LaunchDescription,
+    context: _Context,
+    body: _Mapping,
+    where: str,
+    pending: dict[str, str],
+    top_level: bool,
+) -> None:
     _check_keys(context, body, {"name", "value"}, where)
     context.variables[str(_require(context, body, "name", where))] = str(_require(context, body, "value", where))
 
 
-def _set_env(description: LaunchDescription, context: _Context, body: _Mapping, where: str,
-             pending: dict[str, str], top_level: bool) -> None:
+def _set_env(
+    description: LaunchDescription,
+    context: _Context,
+    body: _Mapping,
+    where: str,
+    pending: dict[str, str],
+    top_level: bool,
+) -> None:
     _check_keys(context, body, {"name", "value"}, where)
     description.environment[str(_require(context, body, "name", where))] = str(_require(context, body, "value", where))
 
 
-def _include(description: LaunchDescription, context: _Context, body: _Mapping, where: str,
-             pending: dict[str, str], top_level: bool) -> None:
+def _include(
+    description: LaunchDescription,
+    context: _Context,
+    body: _Mapping,
+    where: str,
+    pending: dict[str, str],
+    top_level: bool,
+) -> None:
     _check_keys(context, body, {"file", "arg"}, where)
     target = Path(str(_require(context, body, "file", where)))
     if not target.is_absolute():
@@ -224,7 +263,9 @@ def _include(description: LaunchDescription, context: _Context, body: _Mapping, 
         item_where = f"{where}.arg[{k}]"
         if not isinstance(item, _Mapping):
             raise context.error(body.line, item_where, "must be a mapping with name and value")
-        included_args[str(_require(context, item, "name", item_where))] = str(_require(context, item, "value", item_where))
+        included_args[str(_require(context, item, "name", item_where))] = str(
+            _require(context, item, "value", item_where)
+        )
     _load_into(description, target, included_args, top_level=False)
 
 
@@ -269,41 +310,59 @@ def _remap_arguments(context: _Context, body: _Mapping, where: str) -> list[str]
         if not isinstance(entry, _Mapping):
             raise context.error(body.line, entry_where, "must be a mapping with from and to")
         _check_keys(context, entry, {"from", "to"}, entry_where)
-        result += ["-r", f"{_require(context, entry, 'from', entry_where)}:={_require(context, entry, 'to', entry_where)}"]
+        result += [
+            "-r",
+            f"{_require(context, entry, 'from', entry_where)}:={_require(context, entry, 'to', entry_where)}",
+        ]
     return result
 
 
-def _node(description: LaunchDescription, context: _Context, body: _Mapping, where: str,
-          pending: dict[str, str], top_level: bool) -> None:
+def _node(
+    description: LaunchDescription,
+    context: _Context,
+    body: _Mapping,
+    where: str,
+    pending: dict[str, str],
+    top_level: bool,
+) -> None:
     _check_keys(context, body, NODE_KEYS, where)
     package = str(_require(context, body, "pkg", where))
     executable = str(_require(context, body, "exec", where))
     try:
         path = executable_path(package, executable)
     except LookupError_ as error:
-        raise context.error(body.key_lines.get("exec", body.line), f"{where}.exec", f"{package}/{executable}: {error}") from None
-    name = context.substitute(body.get("name"), body.line, f"{where}.name")
-    namespace = str(context.substitute(body.get("namespace", ""), body.line, f"{where}.namespace") or "")
-    output = str(context.substitute(body.get("output", "log"), body.line, f"{where}.output"))
+        raise context.error(
+            body.key_lines.get("exec", body.line), f"{where}.exec", f"{package}/{executable}: {error}"
+        ) from None
+    name = _optional(context, body, "name", where)
+    namespace = str(_optional(context, body, "namespace", where, "") or "")
+    output = str(_optional(context, body, "output", where, "log"))
     if output not in OUTPUT_CHOICES:
-        raise context.error(body.key_lines.get("output"), f"{where}.output", f"'{output}' is not one of {', '.join(OUTPUT_CHOICES)}")
+        raise context.error(
+            body.key_lines.get("output"), f"{where}.output", f"'{output}' is not one of {', '.join(OUTPUT_CHOICES)}"
+        )
     on_exit = body.get("on_exit")
     if on_exit is not None and on_exit not in ON_EXIT_CHOICES:
-        raise context.error(body.key_lines.get("on_exit"), f"{where}.on_exit", f"'{on_exit}' is not one of {', '.join(ON_EXIT_CHOICES)}")
+        raise context.error(
+            body.key_lines.get("on_exit"), f"{where}.on_exit", f"'{on_exit}' is not one of {', '.join(ON_EXIT_CHOICES)}"
+        )
     ros_arguments = []
     if name:
         ros_arguments += ["-r", f"__node:={name}"]
     if namespace:
         ros_arguments += ["-r", f"__ns:={namespace if namespace.startswith('/') else '/' + namespace}"]
     ros_arguments += _parameter_arguments(context, body, where) + _remap_arguments(context, body, where)
-    ros_arguments += shlex.split(str(context.substitute(body.get("ros_args", ""), body.line, f"{where}.ros_args")))
-    command = [str(path), *shlex.split(str(context.substitute(body.get("args", ""), body.line, f"{where}.args")))]
+    ros_arguments += shlex.split(str(_optional(context, body, "ros_args", where, "")))
+    command = [str(path), *shlex.split(str(_optional(context, body, "args", where, "")))]
     if ros_arguments:
         command += ["--ros-args", *ros_arguments]
-    env = {str(e["name"]): str(context.substitute(e["value"], body.line, f"{where}.env"))
-           for e in body.get("env", []) or []}
-    description.nodes.append(NodeSpec(package, executable, command, name, namespace, output,
-                                      on_exit == "shutdown", env, body.line))
+    env = {
+        str(e["name"]): str(context.substitute(e["value"], body.line, f"{where}.env"))
+        for e in body.get("env", []) or []
+    }
+    description.nodes.append(
+        NodeSpec(package, executable, command, name, namespace, output, on_exit == "shutdown", env, body.line)
+    )
 
 
 _ACTIONS = {"arg": _arg, "let": _let, "set_env": _set_env, "include": _include, "node": _node}

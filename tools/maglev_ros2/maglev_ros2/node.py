@@ -9,11 +9,15 @@ from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
     parser = verbs.add_parser("node", help="Various node related sub-commands")
-    commands = parser.add_subparsers(title="Commands", dest="node_verb", metavar="Call `ros2 node <command> -h` for more detailed usage.")
+    commands = parser.add_subparsers(
+        title="Commands", dest="node_verb", metavar="Call `ros2 node <command> -h` for more detailed usage."
+    )
     parser.set_defaults(handler=lambda _options: parser.print_help() or 0)
     listing = commands.add_parser("list", help="Output a list of available nodes")
     listing.add_argument("-c", "--count-nodes", action="store_true", help="Only display the number of nodes discovered")
-    listing.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery")
+    listing.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
     listing.set_defaults(handler=node_list)
 
 

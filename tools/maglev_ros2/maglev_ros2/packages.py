@@ -31,10 +31,7 @@ def executables(package: str) -> list[str]:
     directory = package_prefix(package) / "lib" / package
     if not directory.is_dir():
         return []
-    return sorted(
-        entry.name for entry in directory.iterdir()
-        if entry.is_file() and os.access(entry, os.X_OK)
-    )
+    return sorted(entry.name for entry in directory.iterdir() if entry.is_file() and os.access(entry, os.X_OK))
 
 
 def executable_path(package: str, name: str) -> Path:

@@ -30,8 +30,10 @@ def main_from_argv(argv: Sequence[str]) -> int:
     if args[:1] == ["--prefix"] and len(args) > 1:
         prefix, args = args[1].split(), args[2:]
     if len(args) < 2:
-        print(f"usage: {USAGE}\nros2 run: error: the following arguments are required: "
-              "package_name, executable_name", file=sys.stderr)
+        print(
+            f"usage: {USAGE}\nros2 run: error: the following arguments are required: package_name, executable_name",
+            file=sys.stderr,
+        )
         return 2
     package, executable, node_args = args[0], args[1], args[2:]
     try:

@@ -29,13 +29,19 @@ from maglev_ros2.graph import (
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
     parser = verbs.add_parser("topic", help="Various topic related sub-commands")
-    commands = parser.add_subparsers(title="Commands", dest="topic_verb", metavar="Call `ros2 topic <command> -h` for more detailed usage.")
+    commands = parser.add_subparsers(
+        title="Commands", dest="topic_verb", metavar="Call `ros2 topic <command> -h` for more detailed usage."
+    )
     parser.set_defaults(handler=lambda _options: parser.print_help() or 0)
 
     listing = commands.add_parser("list", help="Output a list of available topics")
     listing.add_argument("-t", "--show-types", action="store_true", help="Additionally show the topic type")
-    listing.add_argument("-c", "--count-topics", action="store_true", help="Only display the number of topics discovered")
-    listing.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery")
+    listing.add_argument(
+        "-c", "--count-topics", action="store_true", help="Only display the number of topics discovered"
+    )
+    listing.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
     listing.set_defaults(handler=topic_list)
 
     echo = commands.add_parser("echo", help="Output messages from a topic")
@@ -44,21 +50,39 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
     echo.add_argument("--once", action="store_true", help="Print the first message received and then exit")
     echo.add_argument("--timeout", type=float, help="Stop after this many seconds without the requested messages")
     echo.add_argument("--field", help="Echo a selected field of a message, e.g. 'header.stamp'")
-    echo.add_argument("--qos-reliability", choices=("reliable", "best_effort"), help="Quality of service reliability setting")
-    echo.add_argument("--qos-durability", choices=("volatile", "transient_local"), help="Quality of service durability setting")
-    echo.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery")
+    echo.add_argument(
+        "--qos-reliability", choices=("reliable", "best_effort"), help="Quality of service reliability setting"
+    )
+    echo.add_argument(
+        "--qos-durability", choices=("volatile", "transient_local"), help="Quality of service durability setting"
+    )
+    echo.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
     echo.set_defaults(handler=topic_echo)
 
     hz = commands.add_parser("hz", help="Print the average receiving rate to screen")
     hz.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
-    hz.add_argument("-w", "--window", type=int, default=10000, help="window size, in # of messages, for calculating rate")
-    hz.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery")
+    hz.add_argument(
+        "-w", "--window", type=int, default=10000, help="window size, in # of messages, for calculating rate"
+    )
+    hz.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
     hz.set_defaults(handler=topic_hz)
 
     info = commands.add_parser("info", help="Print information about a topic")
     info.add_argument("topic_name", help="Name of the ROS topic to get info (e.g. '/chatter')")
-    info.add_argument("-v", "--verbose", action="store_true", help="Prints detailed information like the node name, node namespace, topic type, GUID and QoS Profile of the publishers and subscribers to this topic")
-    info.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery")
+    info.add_argument(
+        "-v",
+        "--verbose",
+        action="store_true",
+        help="Prints detailed information like the node name, node namespace, topic type, GUID "
+        "and QoS Profile of the publishers and subscribers to this topic",
+    )
+    info.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
     info.set_defaults(handler=topic_info)
 
 
@@ -78,13 +102,17 @@ def _resolve_type(node: Node, topic: str, given: str | None, timeout: float) -> 
         return message_class(given)
     types = wait_for_topic(node, topic, timeout)
     if not types:
-        print(f"WARNING: topic [{topic}] does not appear to be published yet\nCould not determine the type for the passed topic", file=sys.stderr)
+        print(
+            f"WARNING: topic [{topic}] does not appear to be published yet\n"
+            "Could not determine the type for the passed topic",
+            file=sys.stderr,
+        )
         return None
     return message_class(types[0])
 
 
 def _select_field(message: object, path: str | None) -> object:
-    for part in (path.split(".") if path else []):
+    for part in path.split(".") if path else []:
         message = getattr(message, part)
     return message
 
@@ -110,7 +138,11 @@ def topic_echo(options: argparse.Namespace) -> int:
                 nonlocal received
                 received += 1
                 value = to_plain(_select_field(message, options.field))
-                text = yaml.safe_dump(value, sort_keys=False, default_flow_style=False) if isinstance(value, (dict, list)) else f"{value}\n"
+                text = (
+                    yaml.safe_dump(value, sort_keys=False, default_flow_style=False)
+                    if isinstance(value, (dict, list))
+                    else f"{value}\n"
+                )
                 sys.stdout.write(text + "---\n")
                 sys.stdout.flush()
 
@@ -127,11 +159,13 @@ def topic_echo(options: argparse.Namespace) -> int:
 
 
 def _hz_report(stamps: deque[float]) -> str:
-    intervals = [b - a for a, b in zip(stamps, list(stamps)[1:])]
+    intervals = [b - a for a, b in zip(list(stamps)[:-1], list(stamps)[1:], strict=True)]
     mean = sum(intervals) / len(intervals)
     std = math.sqrt(sum((i - mean) ** 2 for i in intervals) / len(intervals))
-    return (f"average rate: {1.0 / mean:.3f}\n"
-            f"\tmin: {min(intervals):.3f}s max: {max(intervals):.3f}s std dev: {std:.5f}s window: {len(stamps)}")
+    return (
+        f"average rate: {1.0 / mean:.3f}\n"
+        f"\tmin: {min(intervals):.3f}s max: {max(intervals):.3f}s std dev: {std:.5f}s window: {len(stamps)}"
+    )
 
 
 def topic_hz(options: argparse.Namespace) -> int:
@@ -142,9 +176,13 @@ def topic_hz(options: argparse.Namespace) -> int:
             if not types:
                 print(f"WARNING: topic [{options.topic_name}] does not appear to be published yet", file=sys.stderr)
                 return 1
-            node.create_subscription(message_class(types[0]), options.topic_name,
-                                     lambda _raw: stamps.append(time.monotonic()),
-                                     compatible_qos(node, options.topic_name), raw=True)
+            node.create_subscription(
+                message_class(types[0]),
+                options.topic_name,
+                lambda _raw: stamps.append(time.monotonic()),
+                compatible_qos(node, options.topic_name),
+                raw=True,
+            )
             next_report = time.monotonic() + 1.0
             while rclpy.ok():
                 rclpy.spin_once(node, timeout_sec=0.05)
@@ -166,23 +204,25 @@ def _format_endpoint(info: object) -> str:
     qos = info.qos_profile
     kind = info.endpoint_type.name
     gid = ".".join(f"{b:02x}" for b in info.endpoint_gid)
-    return "\n".join([
-        f"Node name: {info.node_name}",
-        f"Node namespace: {info.node_namespace}",
-        f"Topic type: {info.topic_type}",
-        f"Topic type hash: {getattr(info, 'topic_type_hash', 'INVALID')}",
-        f"Endpoint type: {kind}",
-        f"GID: {gid}",
-        "QoS profile:",
-        f"  Reliability: {qos.reliability.name}",
-        f"  History (Depth): {qos.history.name} ({qos.depth})",
-        f"  Durability: {qos.durability.name}",
-        f"  Lifespan: {_format_duration(qos.lifespan)}",
-        f"  Deadline: {_format_duration(qos.deadline)}",
-        f"  Liveliness: {qos.liveliness.name}",
-        f"  Liveliness lease duration: {_format_duration(qos.liveliness_lease_duration)}",
-        "",
-    ])
+    return "\n".join(
+        [
+            f"Node name: {info.node_name}",
+            f"Node namespace: {info.node_namespace}",
+            f"Topic type: {info.topic_type}",
+            f"Topic type hash: {getattr(info, 'topic_type_hash', 'INVALID')}",
+            f"Endpoint type: {kind}",
+            f"GID: {gid}",
+            "QoS profile:",
+            f"  Reliability: {qos.reliability.name}",
+            f"  History (Depth): {qos.history.name} ({qos.depth})",
+            f"  Durability: {qos.durability.name}",
+            f"  Lifespan: {_format_duration(qos.lifespan)}",
+            f"  Deadline: {_format_duration(qos.deadline)}",
+            f"  Liveliness: {qos.liveliness.name}",
+            f"  Liveliness lease duration: {_format_duration(qos.liveliness_lease_duration)}",
+            "",
+        ]
+    )
 
 
 def topic_info(options: argparse.Namespace) -> int:
@@ -192,7 +232,9 @@ def topic_info(options: argparse.Namespace) -> int:
             print(f"Unknown topic '{options.topic_name}'", file=sys.stderr)
             return 1
         publishers = [p for p in node.get_publishers_info_by_topic(options.topic_name) if not is_own(node, p.node_name)]
-        subscriptions = [s for s in node.get_subscriptions_info_by_topic(options.topic_name) if not is_own(node, s.node_name)]
+        subscriptions = [
+            s for s in node.get_subscriptions_info_by_topic(options.topic_name) if not is_own(node, s.node_name)
+        ]
     separator = "\n" if options.verbose else ""
     print(f"Type: {', '.join(types)}{separator}")
     print(f"Publisher count: {len(publishers)}{separator}")
