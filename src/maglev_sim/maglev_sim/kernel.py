@@ -211,3 +211,79 @@ def csr(matrix: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ptr = np.zeros(matrix.shape[0] + 1, dtype=np.int64)
     np.add.at(ptr, rows + 1, 1)
     return data, cols.astype(np.int64), np.cumsum(ptr)
+
+
+@_jit
+def frame_values(y, deriv, work, n, m, gmat, smat, accel, body):
+    """Per-point acceleration ``G qdd`` and body sensor accelerations ``S qdd``.
+
+    One summation order for every caller, so stepwise and fused runs agree bit for bit.
+    """
+    qdd = deriv[n:2 * n]
+    gd, gi, gp = gmat
+    for k in range(m):
+        accel[k] = _row_dot(gd, gi, gp, k, qdd)
+    sd, si, sp = smat
+    for r in range(body.shape[0]):
+        body[r] = _row_dot(sd, si, sp, r, qdd)
+
+
+@_jit
+def pid_update(gap, rate, acc, cur, pid, integral, u):
+    """Cascade PID of every point; the operation sequence of ``CascadePID.update``."""
+    d0, dt, i0, kp, kd, ki, ka, imin, imax, r, kc, umax = pid
+    for k in range(gap.shape[0]):
+        e = gap[k] - d0[k]
+        integ = integral[k] + e * dt[k]
+        i_ref = i0[k] + kp[k] * e + kd[k] * rate[k] + ki[k] * integ + ka[k] * acc[k]
+        i_cmd = min(max(i_ref, imin[k]), imax[k])
+        v = r[k] * i_cmd + kc[k] * (i_cmd - cur[k])
+        u[k] = min(max(v, -umax[k]), umax[k])
+        high = i_ref > imax[k] or v > umax[k]
+        low = i_ref < imin[k] or v < -umax[k]
+        if not ((high and e > 0.0) or (low and e < 0.0)):
+            integral[k] = integ
+
+
+@_jit
+def run_loop(y, step0, nsteps, period, nsub, h, deriv, work, n, m, minv, fpre, kmat, cmat, gmat,
+             jmat, par, ipar, speed, track, magnets_on, smat, pid, integral, every, rec):
+    """``nsteps`` control steps of sample -> controllers -> advance, all compiled.
+
+    Frames of steps ``step0 + j`` with ``(step0 + j) % every == 0`` are written to
+    ``rec`` = (time, gap, gap_rate, accel, current, voltage, force, force_lateral,
+    body_z, body_y). Returns (status, point, steps done, substeps of the failing
+    step, frames recorded).
+    """
+    r_t, r_gap, r_rate, r_acc, r_cur, r_u, r_f, r_fy, r_bz, r_by = rec
+    accel = np.empty(m)
+    body = np.empty(smat[2].shape[0] - 1)
+    cur = np.empty(m)
+    u = np.empty(m)
+    nrec = 0
+    nb = body.shape[0] // 2
+    for j in range(nsteps):
+        step = step0 + j
+        frame_values(y, deriv, work, n, m, gmat, smat, accel, body)
+        for k in range(m):
+            cur[k] = y[2 * n + k]
+        pid_update(work[0], work[1], accel, cur, pid, integral, u)
+        if step % every == 0 and nrec < r_t.shape[0]:
+            r_t[nrec] = step * period
+            for k in range(m):
+                r_gap[nrec, k] = work[0, k]
+                r_rate[nrec, k] = work[1, k]
+                r_acc[nrec, k] = accel[k]
+                r_cur[nrec, k] = cur[k]
+                r_u[nrec, k] = u[k]
+                r_f[nrec, k] = work[2, k]
+                r_fy[nrec, k] = work[3, k]
+            for b in range(nb):
+                r_by[nrec, b] = body[2 * b]
+                r_bz[nrec, b] = body[2 * b + 1]
+            nrec += 1
+        status, k, done = advance(y, step * period, u, nsub, h, deriv, work, n, m, minv, fpre,
+                                  kmat, cmat, gmat, jmat, par, ipar, speed, track, magnets_on)
+        if status != STATUS_OK:
+            return status, k, j + 1, done, nrec
+    return STATUS_OK, -1, nsteps, nsub, nrec

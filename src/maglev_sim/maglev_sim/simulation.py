@@ -18,7 +18,6 @@ default controllers leave the vehicle at rest.
 
 from __future__ import annotations
 
-import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -279,12 +278,9 @@ class Simulation:
                                    magnets_on=not settings.mechanical_only,
                                    fade=settings.track_fade_in)
         self.layout = [self._layout(cp.id) for cp in model.control_points]
-        n = model.n_dof
-        self._sens = model.sensor_rows
-        self._gap_rows = model.gap_rows
+        self._smat = kernel.csr(model.sensor_rows)
         self.nominal_voltage = self.coils.resistance * self.i_static
         self.reset()
-        self._n = n
 
     # -------------------------------------------------------------- set-up
     def _table(self):
@@ -337,12 +333,14 @@ class Simulation:
 
     def sample(self) -> SensorFrame:
         """Sensor frame of the current state (no side effects)."""
-        n = self.model.n_dof
-        qdd = self._deriv[n:2 * n]
-        body = self._sens @ qdd
+        n, m = self.model.n_dof, self.model.n_cp
+        accel = np.empty(m)
+        body = np.empty(2 * len(self.model.bodies))
+        kernel.frame_values(self.y, self._deriv, self._work, n, m, self.system.gmat, self._smat,
+                            accel, body)
         return SensorFrame(
             step=self.step, time=self.time, gap=self._work[0].copy(),
-            gap_rate=self._work[1].copy(), accel=self._gap_rows @ qdd,
+            gap_rate=self._work[1].copy(), accel=accel,
             current=self.y[2 * n:].copy(), force=self._work[2].copy(),
             force_lateral=self._work[3].copy(), body_accel_z=body[1::2].copy(),
             body_accel_y=body[0::2].copy())
@@ -364,6 +362,10 @@ class Simulation:
             self.step += 1
             return []
         # the work array holds the offending state; report it and stop cleanly
+        return self._fail(status, k, done)
+
+    def _fail(self, status: int, k: int, done: int) -> list[Event]:
+        """Record an event for the step just integrated and finish the run."""
         self.step += 1
         self.finished = True
         event = Event(kind=_EVENT_KINDS[status], step=self.step,
@@ -372,6 +374,26 @@ class Simulation:
                       gap=float(self._work[0, k]))
         self.events.append(event)
         return [event]
+
+    def run_with_bank(self, bank: Any, nsteps: int, every: int, rec: tuple) -> tuple[list[Event], int]:
+        """Compiled equivalent of ``nsteps`` x (sample, ``bank.update``, advance).
+
+        ``bank`` is a ``maglev_control.pid.PIDBank`` (its integrals are updated
+        in place); frames of steps divisible by ``every`` go into ``rec`` (see
+        :func:`kernel.run_loop`). Returns (events, frames recorded).
+        """
+        if self.finished:
+            raise RuntimeError("simulation already ended")
+        pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
+               bank.imax, bank.r, bank.kc, bank.umax)
+        status, k, steps, done, nrec = kernel.run_loop(
+            self.y, self.step, nsteps, self.control_period, self.substeps, self.h, self._deriv,
+            self._work, *self.system.args(), self._smat, pid, bank.integral, every, rec)
+        if status == kernel.STATUS_OK:
+            self.step += steps
+            return [], nrec
+        self.step += steps - 1
+        return self._fail(status, k, done), nrec
 
     # -------------------------------------------------------------- analysis
     def total_levitation_force(self) -> float:
@@ -405,10 +427,3 @@ class Simulation:
             b[:, j] = (evaluate(system, y0, u0 + du)[0] - evaluate(system, y0, u0 - du)[0]) / 2e-3
         return a, b
 
-
-def rigid_drop_gap(model: VehicleModel) -> float:
-    """Helper for tests: nominal levitation gap of the first levitation point."""
-    return float(next(m.nominal_gap for m in model.magnets.values() if m.kind == "levitation"))
-
-
-_ = math  # keep math imported for kernels that may need it in future
