@@ -7,6 +7,12 @@ limits) come from the simulator's control point layout::
     control_period: 0.001          # s
     levitation: {kp: 8000.0, ki: 40000.0, kd: 90.0, ka: 0.0, kc: 300.0}
     guidance:   {kp: 8000.0, ki: 20000.0, kd: 40.0, ka: 0.0, kc: 60.0}
+    magnet_types:                  # optional changes per magnet type
+      ems_pm: {levitation: {kc: 150.0}}
+
+A permanent magnet lengthens the air path and so lowers the coil
+inductance; the current-loop gain must shrink with it or the sampled loop
+becomes unstable, hence the per-type blocks.
 
 Packaged sets are found by name (``hs77``), anything else by path.
 """
@@ -14,7 +20,7 @@ Packaged sets are found by name (``hs77``), anything else by path.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -28,6 +34,7 @@ __all__ = ["GAIN_KEYS", "GainSet", "available_gains", "build_params", "load_gain
 
 GAIN_KEYS = ("kp", "ki", "kd", "ka", "kc")
 KINDS = ("levitation", "guidance")
+MAGNET_TYPES = ("ems", "ems_pm", "ems_sc")
 
 
 @dataclass(frozen=True)
@@ -37,6 +44,12 @@ class GainSet:
     control_period: float
     by_kind: dict[str, Gains]
     source: str = "<gains>"
+    by_magnet_type: dict[str, dict[str, dict[str, float]]] = field(default_factory=dict)
+
+    def for_magnet_type(self, magnet_type: str) -> GainSet:
+        """The set with the file's changes for ``magnet_type`` applied."""
+        return replace(self.with_overrides(self.by_magnet_type.get(magnet_type, {})),
+                       by_magnet_type={})
 
     def with_overrides(self, overrides: Mapping[str, Mapping[str, float]]) -> GainSet:
         """Copy with some gains of some kinds replaced (already validated)."""
@@ -76,10 +89,20 @@ def parse_gains(data: Mapping[str, Any], source: str) -> GainSet:
     for kind in KINDS:
         if root.has(kind):
             by_kind[kind] = Gains(**parse_gain_block(root.sub(kind), partial=False))
+    by_type: dict[str, dict[str, dict[str, float]]] = {}
+    if root.has("magnet_types"):
+        types = root.sub("magnet_types")
+        for mtype in MAGNET_TYPES:
+            if types.has(mtype):
+                block = types.sub(mtype)
+                by_type[mtype] = {kind: parse_gain_block(block.sub(kind), partial=True)
+                                  for kind in KINDS if block.has(kind) and kind in by_kind}
+                block.finish()
+        types.finish()
     root.finish()
     if not by_kind:
         raise ConfigError(source, "levitation", "missing required field")
-    return GainSet(control_period=period, by_kind=by_kind, source=source)
+    return GainSet(control_period=period, by_kind=by_kind, source=source, by_magnet_type=by_type)
 
 
 def parse_gain_block(f: Fields, partial: bool) -> dict[str, float]:

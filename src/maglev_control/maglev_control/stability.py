@@ -126,6 +126,7 @@ def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_typ
 
     model = load_vehicle(vehicle)
     gain_set = gains if isinstance(gains, GainSet) else load_gains(gains or model.name)
+    gain_set = gain_set.for_magnet_type(magnet_type)
     if overrides:
         gain_set = gain_set.with_overrides(overrides)
     sim = Simulation(model, SimulationSettings(magnet_type=magnet_type,

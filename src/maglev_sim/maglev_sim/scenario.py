@@ -90,7 +90,7 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = No
     magnet_type = f.choice("magnet_type", MAGNET_TYPES, "ems")
     speed = f.number("speed_kmh", nonnegative=True) / 3.6
     duration = f.number("duration", positive=True)
-    gains = _gains(f, model, base_dir)
+    gains = _gains(f, model, base_dir, magnet_type)
     period = f.number("control_period", gains.control_period, positive=True)
     gains = replace(gains, control_period=period)
     substeps = f.integer("physics_substeps", 2, minimum=1)
@@ -118,10 +118,10 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = No
                     settings=settings, gains=gains, record_every=record_every, plots=plots)
 
 
-def _gains(f: Fields, model: VehicleModel, base_dir: Path | None) -> GainSet:
+def _gains(f: Fields, model: VehicleModel, base_dir: Path | None, magnet_type: str) -> GainSet:
     ref = f.string("gains", model.name)
     try:
-        gains = load_gains(ref, base_dir)
+        gains = load_gains(ref, base_dir).for_magnet_type(magnet_type)
     except ConfigError as exc:
         if exc.field == "gains":
             raise f.error("gains", exc.reason) from exc
