@@ -76,11 +76,12 @@ class PIDParams:
 class CascadePID:
     """Cascade PID of one control point; call :meth:`update` once per control period."""
 
-    __slots__ = ("params", "integral", "_c")
+    __slots__ = ("params", "integral", "last_current_reference", "_c")
 
     def __init__(self, params: PIDParams) -> None:
         self.params = params
         self.integral = 0.0
+        self.last_current_reference = params.nominal_current  # A, limited i_ref of the last update
         g = params.gains
         self._c = (params.nominal_gap, params.dt, params.nominal_current, g.kp, g.kd, g.ki, g.ka,
                    params.current_min, params.current_max, params.resistance, g.kc,
@@ -103,6 +104,7 @@ class CascadePID:
         integ = self.integral + e * dt
         i_ref = i0 + kp * e + kd * gap_rate + ki * integ + ka * accel
         i_cmd = min(max(i_ref, imin), imax)
+        self.last_current_reference = i_cmd
         u = r * i_cmd + kc * (i_cmd - current)
         u_cmd = min(max(u, -umax), umax)
         high = i_ref > imax or u > umax

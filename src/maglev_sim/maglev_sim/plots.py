@@ -41,7 +41,7 @@ def plot_results(result, outdir: str | Path) -> list[Path]:
     for j, name in enumerate(result.bodies):
         groups.setdefault(name.rstrip("0123456789LR_"), []).append(j)
     for ax, key, label in ((axes[0], "body_accel_z", "vertical"), (axes[1], "body_accel_y", "lateral")):
-        for group, idx in groups.items():
+        for idx in groups.values():
             ax.plot(t, s[key][:, idx[0]], lw=0.7, label=f"{result.bodies[idx[0]]}")
         ax.set_ylabel(f"{label} accel (m/s^2)")
         ax.grid(True, alpha=0.3)
