@@ -26,6 +26,7 @@ setup(
     entry_points={
         "console_scripts": [
             "pid_controller = maglev_control.pid_node:main",
+            "pid_container = maglev_control.pid_node:container_main",
             "stability_check = maglev_control.stability:main",
         ],
     },

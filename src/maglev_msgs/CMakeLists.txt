@@ -10,6 +10,7 @@ find_package(geometry_msgs REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SensorFrame.msg"
   "msg/ControlVoltage.msg"
+  "msg/ControlVoltageBatch.msg"
   "msg/ControlPoint.msg"
   "msg/VehicleLayout.msg"
   "msg/BodyAccelerations.msg"

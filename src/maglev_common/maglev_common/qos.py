@@ -14,10 +14,10 @@ from rclpy.qos import (
 )
 
 # Lockstep traffic (sensor frames, voltages): nothing may be lost, and a deep
-# queue absorbs a burst while a reader is busy.
+# queue absorbs a burst while a reader (a logger, a recorder) is busy.
 CONTROL_LOOP = QoSProfile(
     history=HistoryPolicy.KEEP_LAST,
-    depth=100,
+    depth=1000,
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )

@@ -14,3 +14,7 @@ int8 side                    # SIDE_LEFT or SIDE_RIGHT
 geometry_msgs/Point position # m, in the vehicle frame (x forward, y left, z down)
 float64 nominal_gap          # m
 float64 nominal_current      # A, equilibrium (levitation) or bias (guidance) current
+float64 resistance           # ohm, coil resistance
+float64 voltage_limit        # V, converter output limit (symmetric)
+float64 current_min          # A, lowest current the converter delivers
+float64 current_max          # A, highest current the converter delivers

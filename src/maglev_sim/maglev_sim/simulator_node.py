@@ -1,22 +1,381 @@
-"""The ``simulator`` node (skeleton: starts, logs, stops cleanly)."""
+"""The ``simulator`` node: the vehicle physics on the ROS network.
+
+Per control period it publishes one ``SensorFrame`` (every control point),
+the body accelerations and magnet forces for the monitor, and ``/clock``;
+it publishes the vehicle layout once (latched) and ``/diagnostics`` at 1 Hz.
+Voltages come back as ``ControlVoltage`` (standalone PID nodes) or
+``ControlVoltageBatch`` (PID containers).
+
+Modes:
+
+- ``lockstep``: step k+1 starts only when every control point has answered
+  frame k, so a run is deterministic and equals the in-process runner. While
+  it waits the frame is re-sent (late joiners, discovery at start-up).
+- ``realtime``: paced by the wall clock; a voltage that has not arrived when
+  its period starts is replaced by the last one received (zero-order hold)
+  and counted late.
+
+Fail-safe: a control point that does not answer within ``controller_timeout``
+seconds (wall clock) is reported (``/diagnostics`` ERROR naming it, a
+``CONTROLLER_TIMEOUT`` event) and its coil is driven by the simulator's
+hot-standby controller: the same cascade law with the scenario's gains,
+updated every step from the same sensor values, as a redundant control unit
+would. When the node answers again it takes over (``CONTROLLER_REJOINED``).
+Contact (gap <= 0) or lost levitation is reported and ends the run cleanly.
+Messages with NaN values or from unknown control points are rejected and
+counted, never integrated.
+"""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+import re
+import time
+from array import array
+from collections.abc import Iterable, Sequence
+from pathlib import Path
 
+import numpy as np
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point
+from maglev_msgs.msg import (
+    BodyAccelerations,
+    ControlPoint,
+    ControlVoltage,
+    ControlVoltageBatch,
+    MagnetForces,
+    SensorFrame,
+    SimulationEvent,
+    VehicleLayout,
+)
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
 
-from maglev_common.runtime import run_nodes
+from maglev_common import topics
+from maglev_common.qos import CONTROL_LOOP, LATCHED, MONITORING
+from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_control.gains import make_bank
+from maglev_sim.scenario import Scenario, load_scenario
+from maglev_sim.simulation import SensorFrame as PhysicsFrame
+from maglev_sim.simulation import Simulation
+from maglev_sim.validation import ConfigError
+
+MODES = ("lockstep", "realtime")
+KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KIND_GUIDANCE}
+SIDES = {"left": ControlPoint.SIDE_LEFT, "right": ControlPoint.SIDE_RIGHT}
+BODY_KINDS = {"carbody": "carbody", "bogie": "bogie", "frame": "frame", "smag": "suspension_magnet",
+              "gmag": "guide_magnet", "mod": "module"}
+WATCHDOG_PERIOD = 0.02  # s, how often lockstep waits are checked
+_FRAME_SERIES = ("gap", "gap_rate", "accel", "current", "force", "force_lateral", "body_accel_z", "body_accel_y")
+
+
+def body_kind(name: str) -> str:
+    """The kind of a body from its name's leading letters (``smag3L`` -> suspension_magnet)."""
+    prefix = re.match(r"[a-z]+", name)
+    return BODY_KINDS.get(prefix.group(0) if prefix else "", "body")
+
+
+def stamp(seconds: float) -> Time:
+    """Simulation time as a ROS time stamp."""
+    nanoseconds = int(round(seconds * 1e9))
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def doubles(values: np.ndarray) -> array:
+    """A float64 array field value, without a per-element Python loop."""
+    field = array("d")
+    field.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
+    return field
+
+
+def layout_message(scenario: Scenario, sim: Simulation) -> VehicleLayout:
+    """The latched layout: what every controller and the monitor must know."""
+    points = [
+        ControlPoint(
+            id=c.id, name=c.name, kind=KINDS[c.kind], body=c.body, side=SIDES.get(c.side, 0),
+            position=Point(x=c.x, y=c.y, z=c.z), nominal_gap=c.nominal_gap, nominal_current=c.nominal_current,
+            resistance=c.resistance, voltage_limit=c.voltage_limit, current_min=c.current_min,
+            current_max=c.current_max,
+        )
+        for c in sim.layout
+    ]
+    return VehicleLayout(
+        header=Header(stamp=stamp(0.0), frame_id=scenario.model.name),
+        vehicle=scenario.model.name, magnet_type=scenario.settings.magnet_type,
+        control_period=sim.control_period, speed=scenario.settings.speed, control_points=points,
+    )
+
+
+class ReplyBook:
+    """Which control points answered the current step, and what was refused.
+
+    Keeps the voltages of the current step and the last voltage of each point
+    (the hold used in real-time mode), plus the counters the diagnostics show.
+    """
+
+    def __init__(self, n_points: int, initial_voltage: np.ndarray) -> None:
+        self.n = n_points
+        self.voltage = initial_voltage.astype(np.float64).copy()
+        self.answered = np.zeros(n_points, dtype=bool)
+        self.last_answer_wall = np.full(n_points, time.monotonic())
+        self.counts = {"replies": 0, "stale": 0, "late": 0, "rejected_nan": 0, "rejected_unknown": 0}
+
+    def new_step(self) -> None:
+        self.answered[:] = False
+
+    def take(self, step: int, current_step: int, pairs: Iterable[tuple[int, float]]) -> None:
+        """Record replies to ``step``; refuse NaN and unknown ids; count stale ones."""
+        now = time.monotonic()
+        for point, voltage in pairs:
+            if not 0 <= point < self.n:
+                self.counts["rejected_unknown"] += 1
+            elif not math.isfinite(voltage):
+                self.counts["rejected_nan"] += 1
+            elif step != current_step:
+                self.counts["stale"] += 1
+                self.last_answer_wall[point] = now
+            else:
+                self.counts["replies"] += 1
+                self.voltage[point] = voltage
+                self.answered[point] = True
+                self.last_answer_wall[point] = now
 
 
 class SimulatorNode(Node):
-    """Placeholder until the node's behaviour lands."""
+    """Owns the physics; translates between it and the topics."""
 
     def __init__(self) -> None:
-        super().__init__("simulator")
-        self.get_logger().info("simulator ready")
+        super().__init__("simulator", namespace="/maglev")
+        self._declare_parameters()
+        self.scenario = self._load_scenario()
+        self.mode = self._choice("mode", MODES)
+        self.sim = Simulation(self.scenario.model, self.scenario)
+        self.n_steps = int(round(self.scenario.settings.duration / self.sim.control_period))
+        self.standby = make_bank(self.sim.layout, self.scenario.gains)
+        self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
+        self.faulted = np.zeros(self.sim.n_cp, dtype=bool)
+        self.names = [c.name for c in self.sim.layout]
+        self.body_names = [b.name for b in self.scenario.model.bodies]
+        self.body_kinds = [body_kind(name) for name in self.body_names]
+        self.history: list[tuple[PhysicsFrame, np.ndarray]] = []
+        self.recording = bool(self.get_parameter("record_path").value)
+        self.finished = False
+        self.started_wall = time.monotonic()
+        self.step_started_wall = self.started_wall
+        self.frame: PhysicsFrame | None = None
+        self._create_io()
+        self.layout_publisher.publish(layout_message(self.scenario, self.sim))
+        self.get_logger().info(
+            f"{self.scenario.name}: {self.scenario.model.name}, {self.sim.n_cp} control points, "
+            f"{self.scenario.settings.speed * 3.6:g} km/h, {self.n_steps} steps of "
+            f"{self.sim.control_period * 1e3:g} ms, {self.mode}")
+        self._publish_frame()
+        if self.mode == "realtime":
+            self.create_timer(self.sim.control_period, self._realtime_tick)
+        else:
+            self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+    # ------------------------------------------------------------ set-up
+    def _declare_parameters(self) -> None:
+        declare = self.declare_parameter
+        declare("scenario", "hs77_smooth", ParameterDescriptor(description="packaged scenario name or YAML path"))
+        declare("duration", 0.0, ParameterDescriptor(description="s of simulated time; 0 = the scenario's"))
+        declare("mode", "lockstep", ParameterDescriptor(description="lockstep | realtime"))
+        declare("controller_timeout", 2.0, ParameterDescriptor(
+            description="s (wall) without an answer before a control point is declared faulted"))
+        declare("startup_timeout", 60.0, ParameterDescriptor(
+            description="s (wall) to wait for the first answers of all control points"))
+        declare("resend_period", 0.25, ParameterDescriptor(
+            description="s (wall) between re-sends of a frame still waiting for answers (lockstep)"))
+        declare("record_path", "", ParameterDescriptor(
+            description="if set, write the run's time series (npz, same keys as the in-process runner) here"))
+
+    def _load_scenario(self) -> Scenario:
+        name = str(self.get_parameter("scenario").value)
+        try:
+            scenario = load_scenario(name)
+            duration = float(self.get_parameter("duration").value)
+            return scenario.with_duration(duration) if duration != 0.0 else scenario
+        except (ConfigError, ValueError, OSError) as error:
+            raise StartupError(f"scenario '{name}': {error}") from None
+
+    def _choice(self, name: str, choices: Sequence[str]) -> str:
+        value = str(self.get_parameter(name).value)
+        if value not in choices:
+            raise StartupError(f"parameter '{name}' must be one of {', '.join(choices)}, got '{value}'")
+        return value
+
+    def _create_io(self) -> None:
+        self.frame_publisher = self.create_publisher(SensorFrame, topics.SENSORS, CONTROL_LOOP)
+        self.body_publisher = self.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
+        self.force_publisher = self.create_publisher(MagnetForces, topics.MAGNET_FORCES, MONITORING)
+        self.clock_publisher = self.create_publisher(Clock, topics.CLOCK, MONITORING)
+        self.layout_publisher = self.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
+        self.event_publisher = self.create_publisher(SimulationEvent, topics.EVENTS, LATCHED)
+        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+        self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP)
+        self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP)
+        self.ids = array("H", range(self.sim.n_cp))
+
+    # ------------------------------------------------------------ publishing
+    def _publish_frame(self) -> None:
+        """Sample step k, publish it (sensors, vibration, clock), start waiting."""
+        frame = self.sim.sample()
+        self.frame = frame
+        self.book.new_step()
+        self.step_started_wall = time.monotonic()
+        self.last_send_wall = self.step_started_wall
+        self._send(frame)
+
+    def _send(self, frame: PhysicsFrame) -> None:
+        header = Header(stamp=stamp(frame.time), frame_id=self.scenario.model.name)
+        speed = self.scenario.settings.speed
+        self.frame_publisher.publish(SensorFrame(
+            header=header, step=frame.step, position=speed * frame.time, speed=speed,
+            control_point_ids=self.ids, gap=doubles(frame.gap), gap_rate=doubles(frame.gap_rate),
+            acceleration=doubles(frame.accel), current=doubles(frame.current)))
+        self.body_publisher.publish(BodyAccelerations(
+            header=header, step=frame.step, body_names=self.body_names, body_kinds=self.body_kinds,
+            vertical=doubles(frame.body_accel_z), lateral=doubles(frame.body_accel_y)))
+        self.force_publisher.publish(MagnetForces(
+            header=header, step=frame.step, control_point_ids=self.ids, force=doubles(frame.force)))
+        self.clock_publisher.publish(Clock(clock=header.stamp))
+
+    def _event(self, kind: int, text: str, control_point: int = -1) -> None:
+        self.event_publisher.publish(SimulationEvent(
+            header=Header(stamp=stamp(self.sim.time), frame_id=self.scenario.model.name),
+            kind=kind, step=self.sim.step, control_point_id=control_point, text=text))
+
+    # ------------------------------------------------------------ replies
+    def _on_voltage(self, message: ControlVoltage) -> None:
+        self._take(message.step, [(message.control_point_id, message.voltage)])
+
+    def _on_batch(self, message: ControlVoltageBatch) -> None:
+        self._take(message.step, zip(message.control_point_ids, message.voltage, strict=True))
+
+    def _take(self, step: int, pairs: Iterable[tuple[int, float]]) -> None:
+        if self.finished:
+            return
+        self.book.take(step, self.sim.step, pairs)
+        rejoined = np.flatnonzero(self.faulted & self.book.answered)
+        for point in rejoined:
+            self.faulted[point] = False
+            text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
+            self.get_logger().info(text)
+            self._event(SimulationEvent.CONTROLLER_REJOINED, text, int(point))
+        if self.mode == "lockstep" and bool(np.all(self.book.answered | self.faulted)):
+            self._step()
+
+    # ------------------------------------------------------------ stepping
+    def _step(self) -> None:
+        """Integrate one control period with the answered (or standby) voltages."""
+        frame = self.frame
+        standby = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
+        voltages = np.where(self.faulted, standby, self.book.voltage)
+        if self.recording:
+            self.history.append((frame, voltages.copy()))
+        events = self.sim.advance(voltages)
+        if events:
+            for event in events:
+                self.get_logger().error(f"{event}: run ended")
+                self._event(SimulationEvent.CONTACT, str(event), event.control_point)
+            self._finish("ended by " + events[0].kind)
+        elif self.sim.step >= self.n_steps:
+            self._finish("duration reached")
+        else:
+            self._publish_frame()
+
+    def _lockstep_watchdog(self) -> None:
+        """Re-send a frame still waiting; fault control points that stay silent."""
+        if self.finished:
+            return
+        now = time.monotonic()
+        waited = now - self.step_started_wall
+        timeout = float(self.get_parameter("startup_timeout" if self.sim.step == 0 else "controller_timeout").value)
+        if waited >= timeout:
+            self._fault(np.flatnonzero(~(self.book.answered | self.faulted)), waited)
+            self._step()
+        elif now - self.last_send_wall >= float(self.get_parameter("resend_period").value):
+            self.last_send_wall = now
+            self._send(self.frame)
+
+    def _realtime_tick(self) -> None:
+        """Wall-clock paced step: hold the last voltage of points that are late."""
+        if self.finished:
+            return
+        late = ~(self.book.answered | self.faulted)
+        self.book.counts["late"] += int(late.sum())
+        silent = late & (time.monotonic() - self.book.last_answer_wall >= float(
+            self.get_parameter("controller_timeout").value))
+        self._fault(np.flatnonzero(silent), float(self.get_parameter("controller_timeout").value))
+        self._step()
+
+    def _fault(self, points: np.ndarray, waited: float) -> None:
+        for point in points:
+            self.faulted[point] = True
+            text = (f"control point {point} {self.names[point]} did not answer for {waited:.2f} s: "
+                    "hot-standby controller drives its coil")
+            self.get_logger().error(text)
+            self._event(SimulationEvent.CONTROLLER_TIMEOUT, text, int(point))
+        if len(points):
+            self._publish_diagnostics()
+
+    def _finish(self, reason: str) -> None:
+        self.finished = True
+        wall = time.monotonic() - self.started_wall
+        text = (f"{reason}: {self.sim.step} steps, {self.sim.time:.3f} s simulated in {wall:.2f} s wall "
+                f"(real-time factor {self.sim.time / wall if wall > 0 else math.inf:.3f})")
+        self.get_logger().info(text)
+        self._event(SimulationEvent.RUN_FINISHED, text)
+        self._publish_diagnostics()
+        request_stop(0, reason)
+
+    # ------------------------------------------------------------ health
+    def _publish_diagnostics(self) -> None:
+        wall = max(time.monotonic() - self.started_wall, 1e-9)
+        faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]
+        level, message = DiagnosticStatus.OK, "running"
+        if self.sim.events:
+            level, message = DiagnosticStatus.ERROR, str(self.sim.events[0])
+        elif faulted:
+            level, message = DiagnosticStatus.ERROR, "control points on standby: " + ", ".join(faulted)
+        elif self.book.counts["rejected_nan"] or self.book.counts["rejected_unknown"]:
+            level, message = DiagnosticStatus.WARN, "rejected voltage messages"
+        values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
+                  "real_time_factor": f"{self.sim.time / wall:.4f}", "faulted": ",".join(faulted),
+                  **self.book.counts}
+        self.diagnostics_publisher.publish(DiagnosticArray(
+            header=Header(stamp=self.get_clock().now().to_msg()),
+            status=[DiagnosticStatus(level=level, name="maglev: simulator", message=message,
+                                     hardware_id=self.scenario.model.name,
+                                     values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
+
+    def close(self) -> None:
+        """Write the recorded series if asked (on any ending, signals included)."""
+        path = str(self.get_parameter("record_path").value)
+        if path and self.history:
+            write_history(Path(path), self.history)
+            self.get_logger().info(f"wrote {len(self.history)} steps to {path}")
+
+
+def write_history(path: Path, history: list[tuple[PhysicsFrame, np.ndarray]]) -> None:
+    """The run as npz with the in-process runner's keys (one row per step)."""
+    series = {"time": np.array([frame.time for frame, _ in history])}
+    for key in _FRAME_SERIES:
+        series[key] = np.stack([getattr(frame, key) for frame, _ in history])
+    series["voltage"] = np.stack([voltages for _, voltages in history])
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_suffix(".partial.npz")
+    np.savez(temporary, **series)
+    temporary.replace(path)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ros2 run maglev_sim simulator``."""
-    return run_nodes(lambda _args: [SimulatorNode()], argv)
+    from rclpy.experimental import EventsExecutor
+
+    return run_nodes(lambda _args: [SimulatorNode()], argv, executor=EventsExecutor())

@@ -1,0 +1,21 @@
+"""Topic names of the maglev network, in one place.
+
+Absolute names so nodes in different namespaces (the simulator in
+``/maglev``, the PID nodes in ``/maglev/control``) meet on them; a user moves
+a whole network with ordinary remapping (``-r /maglev/sensors:=/train2/sensors``).
+"""
+
+SENSORS = "/maglev/sensors"  # maglev_msgs/SensorFrame, one per control period
+VOLTAGE = "/maglev/control/voltage"  # maglev_msgs/ControlVoltage, from standalone PID nodes
+VOLTAGE_BATCH = "/maglev/control/voltages"  # maglev_msgs/ControlVoltageBatch, from PID containers
+LAYOUT = "/maglev/layout"  # maglev_msgs/VehicleLayout, latched
+BODY_ACCELERATIONS = "/maglev/body_accelerations"  # maglev_msgs/BodyAccelerations
+MAGNET_FORCES = "/maglev/magnet_forces"  # maglev_msgs/MagnetForces
+EVENTS = "/maglev/events"  # maglev_msgs/SimulationEvent
+DN = "/maglev/monitor/dn"  # maglev_msgs/DnArray
+CDN_STATUS = "/maglev/monitor/cdn"  # maglev_msgs/CdnStatus
+CDN_ALARM = "/maglev/monitor/alarm"  # maglev_msgs/CdnAlarm, latched
+DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray
+CLOCK = "/clock"  # rosgraph_msgs/Clock
+
+CONTROL_NAMESPACE = "/maglev/control"
