@@ -1,0 +1,23 @@
+"""maglev_sim: vehicle, magnet, coil and track physics of EMS maglev vehicles (pure, no ROS).
+
+Main entry points: :func:`load_vehicle`, :class:`Simulation` (sample /
+advance per control period), :func:`load_scenario` and :func:`run`.
+"""
+
+from .scenario import Scenario, load_scenario
+from .simulation import ControlPointLayout, Event, SensorFrame, Simulation, SimulationSettings
+from .validation import ConfigError
+from .vehicle import VehicleModel, load_vehicle
+
+__all__ = [
+    "ConfigError",
+    "ControlPointLayout",
+    "Event",
+    "Scenario",
+    "SensorFrame",
+    "Simulation",
+    "SimulationSettings",
+    "VehicleModel",
+    "load_scenario",
+    "load_vehicle",
+]
