@@ -75,7 +75,7 @@ def test_ems_nominal_current_matches_analytic() -> None:
 def test_undamped_mechanics_conserves_energy(name: str) -> None:
     """Without damping and magnets the assembled M, K conserve energy for 10 s."""
     model = load_vehicle(name)
-    sim = Simulation(model, SimulationSettings(mechanical_only=True, duration=10.0))
+    sim = Simulation(model, SimulationSettings(mechanical_only=True, duration=10.0, gap_max_factor=1e6))
     rng = np.random.default_rng(3)
     n = model.n_dof
     y = np.concatenate([rng.normal(0, 1e-3, n), rng.normal(0, 1e-2, n), sim.i_static])
@@ -88,7 +88,8 @@ def test_undamped_mechanics_conserves_energy(name: str) -> None:
         deriv, work = np.zeros_like(y), np.zeros((4, model.n_cp))
         u = np.zeros(model.n_cp)
         for step in range(10000):
-            kernel.advance(y, step * 1e-3, u, 4, 2.5e-4, deriv, work, *system.args())
+            status, _, _ = kernel.advance(y, step * 1e-3, u, 4, 2.5e-4, deriv, work, *system.args())
+            assert status == kernel.STATUS_OK
         assert abs(energy(y) / e0 - 1.0) < 1e-3
     finally:
         system.fpre = fpre
