@@ -78,7 +78,8 @@ def test_undamped_mechanics_conserves_energy(name: str) -> None:
     sim = Simulation(model, SimulationSettings(mechanical_only=True, duration=10.0, gap_max_factor=1e6))
     rng = np.random.default_rng(3)
     n = model.n_dof
-    y = np.concatenate([rng.normal(0, 1e-3, n), rng.normal(0, 1e-2, n), sim.i_static])
+    # small amplitudes: the free rigid-body modes drift and must not reach the rail in 10 s
+    y = np.concatenate([rng.normal(0, 1e-5, n), rng.normal(0, 1e-5, n), sim.i_static])
     system = sim.system
     fpre = system.fpre
     system.fpre = np.zeros(n)  # free vibration about q = 0
