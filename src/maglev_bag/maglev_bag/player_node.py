@@ -1,0 +1,136 @@
+"""``player``: replays a rosbag2 directory, publishing the recorded CDR bytes.
+
+Each topic is published with a QoS derived from the offers stored in the
+bag (latched topics are published transient-local again). Timing follows
+the recorded receive times scaled by ``rate`` (or no waiting with
+``fast``); ``clock`` > 0 publishes ``/clock`` with the playback time. The
+playback runs in its own thread so the executor stays free; when it ends
+(and not looping) the process exits 0.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Sequence
+
+from builtin_interfaces.msg import Time
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from maglev_bag import qos
+from maglev_bag.errors import BagError
+from maglev_bag.reader import BagMessage, BagReader
+from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class
+from maglev_common.runtime import StartupError, request_stop, run_nodes
+
+VOLATILE_DEPTH = 1000  # deep enough that a fast replay does not overwrite unacknowledged samples
+CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+
+
+class Player(Node):
+    """Publishes the messages of one bag, once or in a loop."""
+
+    def __init__(self) -> None:
+        super().__init__("rosbag2_player")
+        path = str(declare(self, "bag", "", bool, "must name a bag directory"))
+        self._rate = float(declare(self, "rate", 1.0, lambda v: v > 0, "must be > 0"))
+        self._fast = bool(declare(self, "fast", False))
+        self._loop = bool(declare(self, "loop", False))
+        self._offset_ns = int(float(declare(self, "start_offset", 0.0, lambda v: v >= 0, "must be >= 0 s")) * 1e9)
+        self._delay = float(declare(self, "delay", 0.0, lambda v: v >= 0, "must be >= 0 s"))
+        clock_hz = float(declare(self, "clock", 0.0, lambda v: v >= 0, "must be >= 0 Hz (0: no /clock)"))
+        try:
+            self._reader = BagReader(path)
+        except BagError as error:
+            raise StartupError(str(error)) from None
+        self._topics = self._select(declare_string_list(self, "topics"))
+        self._publishers = {name: self._publisher(name) for name in self._topics}
+        self._clock = self.create_publisher(Clock, "/clock", CLOCK_QOS) if clock_hz else None
+        self._clock_period = 1.0 / clock_hz if clock_hz else 0.0
+        self._stop = threading.Event()
+        self._announced: set[str] = set()
+        self.played = 0
+        self._thread = threading.Thread(target=self._run, name="playback", daemon=True)
+        self._thread.start()
+
+    def _select(self, wanted: list[str]) -> list[str]:
+        recorded = self._reader.topics
+        names = [t if t.startswith("/") else f"/{t}" for t in wanted] or list(recorded)
+        unknown = [t for t in names if t not in recorded]
+        if unknown:
+            raise StartupError(f"parameter 'topics': not in the bag: {', '.join(unknown)}")
+        return names
+
+    def _publisher(self, topic: str) -> object:
+        info = self._reader.topics[topic]
+        try:
+            cls = message_class(info.type)
+        except LookupError as error:
+            raise StartupError(f"cannot replay '{topic}': {error}") from None
+        latched = qos.all_have(info.offered_qos_profiles, "durability", "transient_local")
+        depth = max(1, *(int(p.get("depth") or 0) for p in info.offered_qos_profiles)) if latched else VOLATILE_DEPTH
+        return self.create_publisher(cls, topic, matching_qos(info.offered_qos_profiles, depth))
+
+    # -- playback thread -------------------------------------------------------
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.is_set():
+                if self._delay and self._stop.wait(self._delay):
+                    return
+                self._play_once()
+                if not self._loop:
+                    break
+            if not self._stop.is_set():
+                self.get_logger().info(f"Playback finished: {self.played} messages published")
+                request_stop(0, "playback finished")
+        except BagError as error:
+            self.get_logger().error(str(error))
+            request_stop(1, "bag unreadable")
+
+    def _play_once(self) -> None:
+        start_ns = self._reader.metadata.starting_time_ns + self._offset_ns
+        wall_start = time.monotonic()
+        self._next_clock = wall_start
+        for message in self._reader.messages(self._topics, start_ns):
+            target = wall_start + (message.timestamp_ns - start_ns) / 1e9 / self._rate
+            if not self._wait_until(target, start_ns, wall_start):
+                return
+            self._publish(message)
+
+    def _wait_until(self, target: float, start_ns: int, wall_start: float) -> bool:
+        """Sleep until ``target`` (unless fast), ticking /clock meanwhile; False once stopped."""
+        while True:
+            now = time.monotonic()
+            if self._clock is not None and now >= self._next_clock:
+                bag_ns = start_ns + int((now - wall_start) * self._rate * 1e9)
+                self._clock.publish(Clock(clock=_time_msg(bag_ns)))
+                self._next_clock = max(self._next_clock + self._clock_period, now)
+            if self._fast or now >= target:
+                return not self._stop.is_set()
+            wake = min(target, self._next_clock) if self._clock is not None else target
+            if self._stop.wait(max(0.0, wake - now)):
+                return False
+
+    def _publish(self, message: BagMessage) -> None:
+        self._publishers[message.topic].publish(message.data)
+        self.played += 1
+        if message.topic not in self._announced:
+            self._announced.add(message.topic)
+            self.get_logger().info(f"Published first message on '{message.topic}'")
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+
+
+def _time_msg(nanoseconds: int) -> Time:
+    sec, nanosec = divmod(nanoseconds, 10**9)
+    return Time(sec=sec, nanosec=nanosec)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run maglev_bag player`` (and ``ros2 bag play``)."""
+    return run_nodes(lambda _args: [Player()], argv)

@@ -1,0 +1,124 @@
+"""``recorder``: records topics as raw CDR into a rosbag2 directory (MCAP storage).
+
+Messages are never deserialized: the subscription hands over the CDR bytes
+and they go to the bag as they are. Topics are discovered by polling the
+graph, so publishers that appear after the start are recorded too. Each
+topic is subscribed with a QoS every publisher can serve (transient-local
+when all publishers latch, so latched messages are captured) and the
+publishers' offered QoS goes into the bag, so that a replay latches them
+again. SIGINT/SIGTERM close the bag properly; a flush timer bounds what a
+SIGKILL can lose (``ros2 bag reindex`` recovers the rest).
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Sequence
+from datetime import datetime
+
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+
+from maglev_bag import msgdef
+from maglev_bag.errors import BagError
+from maglev_bag.metadata import TopicInfo
+from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class, profile_dict
+from maglev_bag.writer import BagWriter
+from maglev_common.runtime import StartupError, run_nodes
+
+SUBSCRIPTION_DEPTH = 1000  # absorbs bursts while the writer is busy
+
+
+def default_bag_name() -> str:
+    """rosbag2's default output name."""
+    return datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+
+
+class Recorder(Node):
+    """Subscribes to the selected topics and writes what arrives to a BagWriter."""
+
+    def __init__(self) -> None:
+        super().__init__("rosbag2_recorder")
+        self._all = bool(declare(self, "all", False))
+        self._names = {name if name.startswith("/") else f"/{name}" for name in declare_string_list(self, "topics")}
+        self._regex = self._compile(str(declare(self, "regex", "")))
+        if not (self._all or self._names or self._regex):
+            raise StartupError("nothing to record: set parameter 'all', 'topics' or 'regex'")
+        output = str(declare(self, "output", "")) or default_bag_name()
+        max_size = int(declare(self, "max_bag_size", 0, lambda v: v >= 0, "must be >= 0 bytes"))
+        max_duration = float(declare(self, "max_bag_duration", 0.0, lambda v: v >= 0, "must be >= 0 s"))
+        polling = float(declare(self, "polling_interval", 0.1, lambda v: v > 0, "must be > 0 s"))
+        flush = float(declare(self, "flush_interval", 0.5, lambda v: v > 0, "must be > 0 s"))
+        compression = str(declare(self, "compression", "zstd", lambda v: v in ("zstd", "lz4", "none"),
+                                  "must be zstd, lz4 or none"))
+        try:
+            self._writer = BagWriter(output, max_bag_size=max_size,
+                                     max_bag_duration_ns=int(max_duration * 1e9), compression=compression)
+        except BagError as error:
+            raise StartupError(str(error)) from None
+        self._recorded: dict[str, object] = {}
+        self._skipped: set[str] = set()
+        self._closed = False
+        self.create_timer(polling, self._discover)
+        self.create_timer(flush, self._writer.flush)
+        self.get_logger().info(f"Recording to '{output}'; listening for topics...")
+        self._discover()
+
+    @staticmethod
+    def _compile(pattern: str) -> re.Pattern[str] | None:
+        try:
+            return re.compile(pattern) if pattern else None
+        except re.error as error:
+            raise StartupError(f"parameter 'regex' is not a valid regular expression ({error}): {pattern!r}") from None
+
+    def _wanted(self, topic: str) -> bool:
+        return self._all or topic in self._names or bool(self._regex and self._regex.search(topic))
+
+    def _discover(self) -> None:
+        """Subscribe to every wanted topic that has publishers and is not recorded yet."""
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._recorded or topic in self._skipped or not self._wanted(topic):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if publishers:
+                self._subscribe(topic, types[0], publishers)
+
+    def _subscribe(self, topic: str, type_name: str, publishers: Sequence[object]) -> None:
+        try:
+            cls = message_class(type_name)
+        except LookupError as error:
+            self._skipped.add(topic)
+            self.get_logger().warning(f"not recording '{topic}': {error}")
+            return
+        offered = [profile_dict(p.qos_profile) for p in publishers]
+        type_hash = str(getattr(publishers[0], "topic_type_hash", "") or "")
+        self._writer.add_topic(TopicInfo(topic, type_name, offered, type_hash), self._definition(type_name))
+        self._recorded[topic] = self.create_subscription(
+            cls, topic, lambda data, name=topic: self._writer.write(name, time.time_ns(), data),
+            matching_qos(offered, SUBSCRIPTION_DEPTH), raw=True)
+        self.get_logger().info(f"Subscribed to topic '{topic}'")
+
+    def _definition(self, type_name: str) -> str:
+        try:
+            return msgdef.full_definition(type_name)
+        except BagError as error:  # record anyway, as rosbag2 does; readers then lack the schema text
+            self.get_logger().warning(str(error))
+            return ""
+
+    def close(self) -> None:
+        """Finish the bag (summary, metadata.yaml) and report what was recorded."""
+        if self._closed:
+            return
+        self._closed = True
+        for subscription in self._recorded.values():
+            self.destroy_subscription(subscription)
+        metadata = self._writer.close()
+        counts = ", ".join(f"{t.name}: {t.message_count}" for t in metadata.topics) or "no topics"
+        self.get_logger().info(f"Recorded {metadata.message_count} messages in {len(metadata.files)} "
+                               f"file(s) of '{self._writer.path}' ({counts})")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run maglev_bag recorder`` (and ``ros2 bag record``)."""
+    return run_nodes(lambda _args: [Recorder()], argv, executor=EventsExecutor())
