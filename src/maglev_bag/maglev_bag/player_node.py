@@ -45,8 +45,8 @@ class Player(Node):
             self._reader = BagReader(path)
         except BagError as error:
             raise StartupError(str(error)) from None
-        self._topics = self._select(declare_string_list(self, "topics"))
-        self._publishers = {name: self._publisher(name) for name in self._topics}
+        self._replayed = self._select(declare_string_list(self, "topics"))
+        self._outputs = {name: self._publisher(name) for name in self._replayed}
         self._clock = self.create_publisher(Clock, "/clock", CLOCK_QOS) if clock_hz else None
         self._clock_period = 1.0 / clock_hz if clock_hz else 0.0
         self._stop = threading.Event()
@@ -94,7 +94,7 @@ class Player(Node):
         start_ns = self._reader.metadata.starting_time_ns + self._offset_ns
         wall_start = time.monotonic()
         self._next_clock = wall_start
-        for message in self._reader.messages(self._topics, start_ns):
+        for message in self._reader.messages(self._replayed, start_ns):
             target = wall_start + (message.timestamp_ns - start_ns) / 1e9 / self._rate
             if not self._wait_until(target, start_ns, wall_start):
                 return
@@ -115,7 +115,7 @@ class Player(Node):
                 return False
 
     def _publish(self, message: BagMessage) -> None:
-        self._publishers[message.topic].publish(message.data)
+        self._outputs[message.topic].publish(message.data)
         self.played += 1
         if message.topic not in self._announced:
             self._announced.add(message.topic)
