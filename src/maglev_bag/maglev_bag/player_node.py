@@ -76,6 +76,7 @@ class Player(Node):
     # -- playback thread -------------------------------------------------------
 
     def _run(self) -> None:
+        started = time.monotonic()
         try:
             while not self._stop.is_set():
                 if self._delay and self._stop.wait(self._delay):
@@ -84,7 +85,8 @@ class Player(Node):
                 if not self._loop:
                     break
             if not self._stop.is_set():
-                self.get_logger().info(f"Playback finished: {self.played} messages published")
+                self.get_logger().info(f"Playback finished: {self.played} messages published "
+                                       f"in {time.monotonic() - started:.3f} s")
                 request_stop(0, "playback finished")
         except BagError as error:
             self.get_logger().error(str(error))

@@ -1,0 +1,149 @@
+"""System tests of the bag tools: ros2 bag record/info/reindex/play over real DDS."""
+
+from __future__ import annotations
+
+import re
+import signal
+from pathlib import Path
+
+import pytest
+from rclpy.serialization import serialize_message
+from rosproc import RosProcess, wait_until
+from std_msgs.msg import String
+
+from maglev_bag import BagReader, BagWriter, TopicInfo, full_definition, qos
+from maglev_bag.mcapfile import ScanResult, scan
+
+pytestmark = pytest.mark.system
+
+T0 = 1_767_268_800_000_000_000
+
+
+def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
+    process = RosProcess(command)
+    try:
+        return process.wait(timeout), process.output
+    finally:
+        process.stop()
+
+
+def counts(info_output: str) -> dict[str, int]:
+    return {m.group(1): int(m.group(2)) for m in re.finditer(r"Topic: (\S+) \| Type: \S+ \| Count: (\d+)", info_output)}
+
+
+def burst(count: int, *extra: str) -> tuple[int, str]:
+    return run_to_end("ros2", "run", "maglev_bag", "publish_burst", "--ros-args",
+                      "-p", "topic:=/burst", "-p", f"count:={count}", *extra)
+
+
+@pytest.mark.parametrize(("stop_signal", "split"), [(signal.SIGINT, False), (signal.SIGTERM, True)])
+def test_record_all_counts_every_published_message(start, tmp_path: Path, stop_signal, split) -> None:
+    bag = tmp_path / "bag"
+    options = ["--max-bag-size", "20000"] if split else []
+    recorder = start("ros2", "bag", "record", "-a", "-o", str(bag), *options)
+    recorder.wait_for_line("Recording to")
+    code, output = burst(400, "-p", "payload:=200")  # starts after the recorder: found by discovery
+    assert code == 0, output
+    recorder.wait_for_line("Subscribed to topic '/burst'", timeout=5)
+    assert recorder.stop(stop_signal) == 0, recorder.output
+    assert re.search(r"Recorded \d+ messages .*/burst: 400", recorder.output)
+
+    code, info = run_to_end("ros2", "bag", "info", str(bag))
+    assert code == 0, info
+    assert counts(info)["/burst"] == 400
+    assert "Topic: /burst | Type: std_msgs/msg/String | Count: 400 | Serialization Format: cdr" in info
+    files = re.findall(r"bag_\d+\.mcap", info)
+    assert (len(files) > 1) == split
+    messages = [m.data for m in BagReader(bag).messages(["/burst"])]
+    assert messages[0] == serialize_message(String(data="burst 0" + "x" * 200))
+
+
+def recoverable(path: Path, topic: str) -> int:
+    return sum(1 for channel, _m in scan(path, ScanResult(path), recover=True) if channel.topic == topic)
+
+
+def test_sigkill_then_reindex_recovers_the_messages_so_far(start, tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    recorder = start("ros2", "bag", "record", "/burst", "-o", str(bag))
+    recorder.wait_for_line("Recording to")
+    code, output = burst(250)
+    assert code == 0, output
+    wait_until(lambda: recoverable(bag / "bag_0.mcap", "/burst") == 250, timeout=10, message="flush to disk")
+    recorder.stop(signal.SIGKILL)
+
+    code, info = run_to_end("ros2", "bag", "info", str(bag))
+    assert code == 1 and "metadata.yaml" in info and "reindex" in info and "Traceback" not in info
+    code, output = run_to_end("ros2", "bag", "reindex", str(bag))
+    assert code == 0, output
+    assert "bag_0.mcap: 250 messages, repaired" in output
+    code, info = run_to_end("ros2", "bag", "info", str(bag))
+    assert code == 0 and counts(info) == {"/burst": 250}, info
+    assert len(list(BagReader(bag).messages())) == 250
+
+
+def make_bag(path: Path, chatter_times_s: list[float], latched_layout: bool = False) -> Path:
+    """A bag written with the library: /chatter (volatile) and optionally /layout (latched) at t=0."""
+    writer = BagWriter(path)
+    writer.add_topic(TopicInfo("/chatter", "std_msgs/msg/String", [qos.profile()]),
+                     full_definition("std_msgs/msg/String"))
+    if latched_layout:
+        writer.add_topic(TopicInfo("/layout", "std_msgs/msg/String", [qos.LATCHED]),
+                         full_definition("std_msgs/msg/String"))
+        writer.write("/layout", T0, serialize_message(String(data="layout v1")))
+    for i, seconds in enumerate(chatter_times_s):
+        writer.write("/chatter", T0 + int(seconds * 1e9), serialize_message(String(data=f"hello {i}")))
+    writer.close()
+    return path
+
+
+def test_play_publishes_messages_and_clock_from_recorded_time(start, tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.05 * i for i in range(20)])
+    start("ros2", "bag", "play", str(bag), "--loop", "--clock", "20")
+    code, output = run_to_end("ros2", "topic", "echo", "/chatter", "--once", "--timeout", "20")
+    assert code == 0 and re.search(r"data: hello \d+", output), output
+    code, output = run_to_end("ros2", "topic", "echo", "/clock", "--once", "--timeout", "20")
+    assert code == 0, output
+    seconds = int(re.search(r"sec: (\d+)", output).group(1))
+    assert T0 // 10**9 <= seconds <= T0 // 10**9 + 1
+
+
+def test_play_remaps_and_filters_topics(start, tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.05 * i for i in range(20)], latched_layout=True)
+    player = start("ros2", "bag", "play", str(bag), "--loop", "--topics", "/chatter",
+                   "--remap", "/chatter:=/renamed", "--rate", "2")
+    code, output = run_to_end("ros2", "topic", "echo", "/renamed", "--once", "--timeout", "20")
+    assert code == 0 and "data: hello" in output, output
+    assert "/layout" not in player.output
+
+
+def test_latched_topic_replays_latched_to_a_late_subscriber(start, tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [60.0], latched_layout=True)  # the player stays up 60 s
+    player = start("ros2", "bag", "play", str(bag))
+    player.wait_for_line("Published first message on '/layout'")
+    code, output = run_to_end("ros2", "topic", "echo", "/layout", "--once", "--timeout", "20")
+    assert code == 0 and "data: layout v1" in output, output
+
+
+def test_player_stops_after_the_last_message(tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.01 * i for i in range(50)])
+    code, output = run_to_end("ros2", "bag", "play", str(bag), "--rate", "5", timeout=30)
+    assert code == 0 and "Playback finished: 50 messages published" in output, output
+
+
+@pytest.mark.parametrize("damage", ["no_metadata", "bad_metadata", "truncated_mcap", "not_mcap"])
+def test_cli_reports_broken_bags_without_traceback(tmp_path: Path, damage: str) -> None:
+    bag = make_bag(tmp_path / "bag", [0.0, 0.1])
+    mcap_file = bag / "bag_0.mcap"
+    if damage == "no_metadata":
+        (bag / "metadata.yaml").unlink()
+    elif damage == "bad_metadata":
+        (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: [\n")
+    elif damage == "truncated_mcap":
+        mcap_file.write_bytes(mcap_file.read_bytes()[:100])
+    else:
+        mcap_file.write_text("not an mcap file")
+    for verb in ("info", "play"):
+        code, output = run_to_end("ros2", "bag", verb, str(bag))
+        assert code != 0, output
+        assert "Traceback" not in output
+        assert ("metadata.yaml" if "metadata" in damage else "bag_0.mcap") in output
