@@ -96,7 +96,7 @@ class Recorder(Node):
         self._writer.add_topic(TopicInfo(topic, type_name, offered, type_hash), self._definition(type_name))
         self._recorded[topic] = self.create_subscription(
             cls, topic, lambda data, name=topic: self._writer.write(name, time.time_ns(), data),
-            matching_qos(offered, SUBSCRIPTION_DEPTH), raw=True)
+            matching_qos(offered, SUBSCRIPTION_DEPTH, keep_all=True), raw=True)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
     def _definition(self, type_name: str) -> str:

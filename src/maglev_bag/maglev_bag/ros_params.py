@@ -54,16 +54,18 @@ def profile_dict(profile: QoSProfile) -> qos.QosDict:
     )
 
 
-def matching_qos(offered: list[qos.QosDict], depth: int) -> QoSProfile:
+def matching_qos(offered: list[qos.QosDict], depth: int, keep_all: bool = False) -> QoSProfile:
     """A profile compatible with every offer, keeping latching when all offers latch.
 
     rosbag2's rule, used both to subscribe (recorder) and to publish again
     (player): reliable only if all offers are, transient-local only if all are.
+    ``keep_all`` makes a reliable reader push back on fast writers instead
+    of overwriting samples it has not taken yet (the recorder must not lose any).
     """
     reliable = qos.all_have(offered, "reliability", "reliable") or not offered
     latched = qos.all_have(offered, "durability", "transient_local")
     return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        history=HistoryPolicy.KEEP_ALL if keep_all else HistoryPolicy.KEEP_LAST, depth=depth,
         reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
         durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
         liveliness=LivelinessPolicy.AUTOMATIC,
