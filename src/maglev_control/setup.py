@@ -27,7 +27,6 @@ setup(
         "console_scripts": [
             "pid_controller = maglev_control.pid_node:main",
             "pid_container = maglev_control.pid_node:container_main",
-            "stability_check = maglev_control.stability:main",
         ],
     },
 )

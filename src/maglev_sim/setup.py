@@ -27,6 +27,7 @@ setup(
         "console_scripts": [
             "simulator = maglev_sim.simulator_node:main",
             "run_scenario = maglev_sim.cli:main",
+            "stability_check = maglev_sim.stability:main",
         ],
     },
 )

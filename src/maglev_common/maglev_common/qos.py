@@ -38,3 +38,13 @@ MONITORING = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.VOLATILE,
 )
+
+# Events (contact, faults, alarms): latched so a late subscriber learns the
+# latest, deep enough that a burst (many control points faulting in one step)
+# reaches a reader intact.
+EVENT_LOG = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=200,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)

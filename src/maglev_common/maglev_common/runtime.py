@@ -81,22 +81,32 @@ def run_nodes(
     """
     args = list(sys.argv if argv is None else argv)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, _on_signal)
+    _install_signal_handlers()
     nodes: Sequence[Node] = ()
     try:
         nodes = make_nodes(rclpy.utilities.remove_ros_args(args))
         executor = executor or SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
+        _install_signal_handlers()  # after the executor: some executors install their own
         spin_until_stopped(executor)
     except StartupError as error:
         print(f"[ERROR] {error}", file=sys.stderr)
         request_stop(2, "start-up failed")
     finally:
+        _install_signal_handlers()  # rclpy may have put back the defaults; a 2nd signal must not kill cleanup
         for node in nodes:
             node.get_logger().info(f"shutting down ({_stop.reason or 'context ended'})")
             _close(node)
             node.destroy_node()
         rclpy.try_shutdown()
+        # Cleanup is done: a late second signal must not kill the exiting
+        # interpreter and turn a clean stop into a "killed by SIGINT" status.
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_IGN)
     return _stop.status
+
+
+def _install_signal_handlers() -> None:
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, _on_signal)

@@ -25,7 +25,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from maglev_sim.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
+from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
 
 from .pid import CascadePID, Gains, PIDBank, PIDParams
 

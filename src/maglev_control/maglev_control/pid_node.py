@@ -19,7 +19,6 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
-from maglev_msgs.msg import ControlPoint, ControlVoltage, ControlVoltageBatch, SensorFrame, VehicleLayout
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -29,6 +28,7 @@ from maglev_common.qos import CONTROL_LOOP, LATCHED
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_control.gains import GAIN_KEYS, GainSet, load_gains
 from maglev_control.pid import CascadePID, Gains, PIDParams
+from maglev_msgs.msg import ControlPoint, ControlVoltage, ControlVoltageBatch, SensorFrame, VehicleLayout
 
 KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
 GAIN_UNITS = {"kp": "A/m", "ki": "A/(m s)", "kd": "A s/m", "ka": "A s^2/m", "kc": "V/A"}

@@ -72,7 +72,7 @@ def test_set_params_keeps_integral() -> None:
 
 
 def test_gain_files_validate(tmp_path) -> None:
-    from maglev_sim.validation import ConfigError
+    from maglev_common.validation import ConfigError
 
     g = load_gains("ls20")
     assert g.by_kind["levitation"].kp > 0 and g.control_period == 1e-3

@@ -4,9 +4,10 @@ Main entry points: :func:`load_vehicle`, :class:`Simulation` (sample /
 advance per control period), :func:`load_scenario` and :func:`run`.
 """
 
+from maglev_common.validation import ConfigError
+
 from .scenario import Scenario, load_scenario
 from .simulation import ControlPointLayout, Event, SensorFrame, Simulation, SimulationSettings
-from .validation import ConfigError
 from .vehicle import VehicleModel, load_vehicle
 
 __all__ = [

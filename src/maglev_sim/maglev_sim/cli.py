@@ -12,9 +12,10 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from maglev_common.validation import ConfigError
+
 from .scenario import load_scenario
 from .track import TrackError
-from .validation import ConfigError
 
 
 def build_parser() -> argparse.ArgumentParser:

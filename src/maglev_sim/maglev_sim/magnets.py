@@ -40,7 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import ConfigError
+from maglev_common.validation import ConfigError
+
 from .vehicle import MU0, MagnetData, VehicleModel
 
 __all__ = [

@@ -29,12 +29,12 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
+from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
 from maglev_control.gains import KINDS, GainSet, load_gains, parse_gain_block
 
 from .magnets import MAGNET_TYPES, build_coils
 from .simulation import SimulationSettings
 from .track import TrackError, load_track
-from .validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
 from .vehicle import VehicleModel, load_vehicle
 
 __all__ = ["Scenario", "load_scenario", "parse_scenario"]

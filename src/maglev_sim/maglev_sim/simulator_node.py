@@ -39,6 +39,16 @@ import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Header
+
+from maglev_common import topics
+from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING
+from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_common.validation import ConfigError
+from maglev_control.gains import make_bank
 from maglev_msgs.msg import (
     BodyAccelerations,
     ControlPoint,
@@ -49,19 +59,9 @@ from maglev_msgs.msg import (
     SimulationEvent,
     VehicleLayout,
 )
-from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.node import Node
-from rosgraph_msgs.msg import Clock
-from std_msgs.msg import Header
-
-from maglev_common import topics
-from maglev_common.qos import CONTROL_LOOP, LATCHED, MONITORING
-from maglev_common.runtime import StartupError, request_stop, run_nodes
-from maglev_control.gains import make_bank
 from maglev_sim.scenario import Scenario, load_scenario
 from maglev_sim.simulation import SensorFrame as PhysicsFrame
 from maglev_sim.simulation import Simulation
-from maglev_sim.validation import ConfigError
 
 MODES = ("lockstep", "realtime")
 KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KIND_GUIDANCE}
@@ -215,7 +215,7 @@ class SimulatorNode(Node):
         self.force_publisher = self.create_publisher(MagnetForces, topics.MAGNET_FORCES, MONITORING)
         self.clock_publisher = self.create_publisher(Clock, topics.CLOCK, MONITORING)
         self.layout_publisher = self.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
-        self.event_publisher = self.create_publisher(SimulationEvent, topics.EVENTS, LATCHED)
+        self.event_publisher = self.create_publisher(SimulationEvent, topics.EVENTS, EVENT_LOG)
         self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
         self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP)
         self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP)

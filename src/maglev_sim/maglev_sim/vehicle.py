@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
+from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
 
 __all__ = [
     "DOF_NAMES",

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 import yaml
 
+from maglev_common.validation import ConfigError
 from maglev_sim.cli import main
 from maglev_sim.scenario import load_scenario
-from maglev_sim.validation import ConfigError
 from maglev_sim.vehicle import load_vehicle
 
 
@@ -80,7 +80,7 @@ def test_bad_scenario_names_file_and_field(tmp_path: Path, change: dict, field: 
 def test_bad_vehicle_names_file_and_field(tmp_path: Path, mutate, field: str) -> None:
     import importlib.resources
 
-    from maglev_sim.validation import load_yaml_file
+    from maglev_common.validation import load_yaml_file
 
     text = (importlib.resources.files("maglev_sim") / "vehicles" / "ls20.yaml").read_text()
     src = tmp_path / "src.yaml"

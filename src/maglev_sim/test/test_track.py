@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from scipy import integrate, signal
+
 from maglev_sim.track import (
     OMEGA_C,
     OMEGA_R,
@@ -16,7 +18,6 @@ from maglev_sim.track import (
     german_psd,
     load_track,
 )
-from scipy import integrate, signal
 
 LEFT, RIGHT = 0, 1
 

@@ -292,7 +292,9 @@ def _parameter_arguments(context: _Context, body: _Mapping, where: str) -> list[
         if "value" not in entry:
             raise context.error(entry.line, entry_where, "missing required field 'value'")
         value = context.substitute(raw, entry.line, f"{entry_where}.value")
-        text = value if isinstance(raw, str) and "$(" in raw else _yaml_scalar(value)
+        if isinstance(raw, str) and "$(" in raw:
+            value = yaml.safe_load(value) if value.strip() else ""  # typed as launch does
+        text = _yaml_scalar(value)
         result += ["-p", f"{name}:={text}"]
     return result
 

@@ -25,7 +25,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.linalg import expm
 
-from .gains import GainSet, build_params, load_gains
+from maglev_common.validation import ConfigError
+from maglev_control.gains import GainSet, build_params, load_gains
+
+from .simulation import Simulation, SimulationSettings
+from .vehicle import load_vehicle
 
 __all__ = ["StabilityReport", "check_stability", "closed_loop_matrices", "main"]
 
@@ -121,8 +125,6 @@ def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
 def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_type: str = "ems",
                     overrides: dict | None = None) -> StabilityReport:
     """Eigenvalue check of ``vehicle`` (name or path) with ``gains`` (default: vehicle's set)."""
-    from maglev_sim.simulation import Simulation, SimulationSettings
-    from maglev_sim.vehicle import load_vehicle
 
     model = load_vehicle(vehicle)
     gain_set = gains if isinstance(gains, GainSet) else load_gains(gains or model.name)
@@ -140,7 +142,6 @@ def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_typ
 
 def main(argv: Sequence[str] | None = None) -> int:
     """CLI: print the eigenvalue summary; exit 0 when stable, 1 when unstable, 2 on bad input."""
-    from maglev_sim.validation import ConfigError
 
     parser = argparse.ArgumentParser(prog="stability_check", description=__doc__.split("\n\n")[0])
     parser.add_argument("vehicle", help="packaged vehicle name (hs77, ls20) or vehicle YAML path")

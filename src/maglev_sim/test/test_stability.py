@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from maglev_control.stability import check_stability, main
+from maglev_sim.stability import check_stability, main
 
 
 @pytest.mark.parametrize("vehicle", ["hs77", "ls20"])

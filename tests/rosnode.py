@@ -1,0 +1,73 @@
+"""A ROS node inside the test process: listens, calls services, publishes.
+
+The executor spins in a background thread; tests read what arrived through
+:class:`Inbox` objects and wait on conditions with timeouts.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import rclpy
+from rclpy.executors import MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+
+
+class Inbox:
+    """Messages of one subscription, in arrival order."""
+
+    def __init__(self) -> None:
+        self.messages: list[Any] = []
+        self._lock = threading.Lock()
+
+    def put(self, message: Any) -> None:
+        with self._lock:
+            self.messages.append(message)
+
+    def snapshot(self) -> list[Any]:
+        with self._lock:
+            return list(self.messages)
+
+    def wait_for(self, predicate: Callable[[Any], bool], timeout: float) -> Any:
+        """The first message satisfying ``predicate``; fails after ``timeout`` s."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            for message in self.snapshot():
+                if predicate(message):
+                    return message
+            time.sleep(0.02)
+        raise AssertionError(f"no matching message within {timeout} s ({len(self.snapshot())} received)")
+
+
+class TestNode:
+    """One rclpy context and node for a test, spinning until closed."""
+
+    def __init__(self, name: str = "system_test") -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context)
+        self.node = Node(name, context=self.context)
+        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self._spin, daemon=True)
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            self.executor.spin()
+        except Exception:  # noqa: BLE001 - the context was shut down under us
+            pass
+
+    def listen(self, message_type: type, topic: str, qos: QoSProfile) -> Inbox:
+        inbox = Inbox()
+        self.node.create_subscription(message_type, topic, inbox.put, qos)
+        return inbox
+
+    def close(self) -> None:
+        self.executor.shutdown(timeout_sec=2.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self._thread.join(timeout=5.0)
