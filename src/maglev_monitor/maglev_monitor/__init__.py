@@ -7,13 +7,16 @@ levels with hysteresis; a rolling multichannel monitor; YAML configuration.
 
 from .alarm import AlarmEvent, AlarmStateMachine, AlarmThresholds, Level
 from .cdn import CdnComponent, CdnResult, combine
-from .config import ConfigError, MonitorConfig, load_config, parse_config
+from .config import ConfigError, MonitorConfig, load_config, packaged_configs, parse_config, with_timing
 from .dn import DnParams, DnResult, ImfDn, signal_dn
 from .rolling import CDN_SOURCE, Monitor, MonitorUpdate, RingBuffer, decimate
+from .sources import ControlPointInfo, Layout, SourceError
+from .stream import StreamMonitor, StreamUpdate
 
 __all__ = [
     "CDN_SOURCE", "AlarmEvent", "AlarmStateMachine", "AlarmThresholds", "CdnComponent",
-    "CdnResult", "ConfigError", "DnParams", "DnResult", "ImfDn", "Level", "Monitor",
-    "MonitorConfig", "MonitorUpdate", "RingBuffer", "combine", "decimate", "load_config",
-    "parse_config", "signal_dn",
+    "CdnResult", "ConfigError", "ControlPointInfo", "DnParams", "DnResult", "ImfDn", "Layout", "Level",
+    "Monitor", "MonitorConfig", "MonitorUpdate", "RingBuffer", "SourceError", "StreamMonitor",
+    "StreamUpdate", "combine", "decimate", "load_config", "packaged_configs", "parse_config",
+    "signal_dn", "with_timing",
 ]

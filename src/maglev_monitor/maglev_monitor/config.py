@@ -3,10 +3,10 @@
 Everything an operator may want to tune -- channels and their decimated
 rates, CDN components, weights and rule, alarm thresholds and hysteresis,
 window, hop and the DN estimator's numerical settings -- is data in
-``config/monitor.yaml`` (the packaged default for the hs77 vehicle) or in a
+``config/<vehicle>.yaml`` (packaged for the hs77 and ls20 vehicles) or in a
 file of the same schema.  Validation happens once, on load, and every error
 names the file and the offending field, e.g.
-``monitor.yaml: channels[2].rate_hz: must be > 0``.
+``hs77.yaml: channels[2].rate_hz: must be > 0``.
 """
 
 from __future__ import annotations
@@ -26,19 +26,45 @@ from .alarm import AlarmThresholds
 from .cdn import RULES, CdnComponent
 from .dn import DnParams
 
-DEFAULT_CONFIG = "monitor.yaml"
+DEFAULT_VEHICLE = "hs77"
+#: Packaged configurations, one per vehicle model, named after it (config/<vehicle>.yaml).
+PACKAGED_DIR = "config"
 
 
 class ConfigError(ValueError):
     """Invalid monitor configuration; the message names file and field."""
 
 
+#: Topics a channel can come from, and what selects elements in each.
+SOURCE_TOPICS: dict[str, tuple[str, ...]] = {
+    "body_accelerations": ("body", "kind"),
+    "magnet_forces": ("control_point", "body", "kind"),
+}
+AXES = ("vertical", "lateral")
+#: How several selected elements become one sample (mean: the common motion; sum: a total force).
+REDUCTIONS = ("mean", "sum")
+
+
 @dataclass(frozen=True)
 class ChannelSource:
-    """Where the ROS adapter finds a channel: message field and element index."""
+    """Where a channel lives in the simulator's messages.
 
-    field: str
-    index: int = 0
+    ``select`` is what ``name`` refers to: a body name (``bogie1``), a control
+    point name (``cp00_smag1L_front``, forces only) or a kind -- a body kind
+    (``suspension_magnet``) for accelerations, a control point kind
+    (``levitation`` | ``guidance``) for forces.  Several matching elements
+    are reduced to one sample by ``reduce``.
+    """
+
+    topic: str  #: 'body_accelerations' | 'magnet_forces'
+    select: str  #: 'body' | 'control_point' | 'kind'
+    name: str
+    axis: str = ""  #: 'vertical' | 'lateral' (accelerations only)
+    reduce: str = "mean"
+
+    def describe(self) -> str:
+        axis = f" {self.axis}" if self.axis else ""
+        return f"{self.topic}{axis} of {self.select} {self.name!r}"
 
 
 @dataclass(frozen=True)
@@ -49,6 +75,7 @@ class ChannelConfig:
     role: str  #: what it measures, e.g. 'vertical_carbody'
     source: ChannelSource
     rate_hz: float  #: rate the channel is decimated to before the DN
+    noise_floor: float = 0.0  #: RMS (channel units) below which a window is too quiet for a DN
 
 
 @dataclass(frozen=True)
@@ -164,17 +191,35 @@ def _alarm(node: _Node) -> AlarmThresholds:
         raise
 
 
+def _choice(node: _Node, key: str, choices: tuple[str, ...], default: Any = dataclasses.MISSING) -> str:
+    value = node.text(key, default)
+    if value not in choices:
+        node.fail(key, f"{value!r} is not one of {', '.join(choices)}")
+    return value
+
+
+def _source(node: _Node) -> ChannelSource:
+    topic = _choice(node, "topic", tuple(SOURCE_TOPICS))
+    selectors = [k for k in SOURCE_TOPICS[topic] if k in node.data]
+    if len(selectors) != 1:
+        node.fail("", f"give exactly one of {', '.join(SOURCE_TOPICS[topic])} for topic {topic}")
+    select = selectors[0]
+    axis = _choice(node, "axis", AXES) if topic == "body_accelerations" else ""
+    source = ChannelSource(topic, select, node.text(select), axis, _choice(node, "reduce", REDUCTIONS, "mean"))
+    node.done()
+    return source
+
+
 def _channel(node: _Node, source_rate: float) -> ChannelConfig:
-    src = node.child("source")
-    source = ChannelSource(src.text("field"), src.number("index", 0, integer=True, minimum=0))
-    src.done()
+    source = _source(node.child("source"))
     rate = node.number("rate_hz", source_rate, positive=True)
     if rate > source_rate:
         node.fail("rate_hz", f"{rate} exceeds source_rate_hz {source_rate}")
     ratio = Fraction(rate / source_rate).limit_denominator(10_000)
     if not math.isclose(float(ratio) * source_rate, rate, rel_tol=1e-9):
         node.fail("rate_hz", f"{rate} is not a rational fraction of {source_rate}")
-    channel = ChannelConfig(node.text("name"), node.text("role"), source, rate)
+    channel = ChannelConfig(node.text("name"), node.text("role"), source, rate,
+                            node.number("noise_floor", 0.0, minimum=0))
     node.done()
     return channel
 
@@ -201,17 +246,38 @@ def _cdn(node: _Node, channels: set[str]) -> CdnConfig:
     return CdnConfig(tuple(components), rule, count)
 
 
+def timing_problem(window: float, hop: float, source_rate: float) -> tuple[str, str] | None:
+    """(field, message) when window/hop are not usable at ``source_rate``, else None."""
+    for key, seconds in (("window_s", window), ("hop_s", hop)):
+        if not seconds > 0:
+            return key, f"must be > 0, got {seconds!r}"
+        if not math.isclose(seconds * source_rate, round(seconds * source_rate)):
+            return key, f"{seconds} s is not a whole number of source samples"
+    if hop > window:
+        return "hop_s", f"{hop} exceeds window_s {window}"
+    return None
+
+
+def with_timing(config: MonitorConfig, window: float | None = None, hop: float | None = None,
+                origin: str = "parameters") -> MonitorConfig:
+    """Copy with window and/or hop replaced (node parameters), validated like the file."""
+    window = config.window_s if window is None else float(window)
+    hop = config.hop_s if hop is None else float(hop)
+    problem = timing_problem(window, hop, config.source_rate_hz)
+    if problem:
+        raise ConfigError(f"{origin}: {problem[0]}: {problem[1]}")
+    return dataclasses.replace(config, window_s=window, hop_s=hop)
+
+
 def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
     """Validate a parsed YAML tree; ``origin`` names the file in errors."""
     root = _Node(data, origin, "")
     source_rate = root.number("source_rate_hz", 1000.0, positive=True)
     window = root.number("window_s", 8.0, positive=True)
     hop = root.number("hop_s", 1.0, positive=True)
-    for key, seconds in (("window_s", window), ("hop_s", hop)):
-        if not math.isclose(seconds * source_rate, round(seconds * source_rate)):
-            root.fail(key, f"{seconds} s is not a whole number of source samples")
-    if hop > window:
-        root.fail("hop_s", f"{hop} exceeds window_s {window}")
+    problem = timing_problem(window, hop, source_rate)
+    if problem:
+        root.fail(*problem)
     channels = tuple(_channel(n, source_rate) for n in root.items("channels"))
     names = [c.name for c in channels]
     if len(set(names)) != len(names):
@@ -230,15 +296,29 @@ def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
     return config
 
 
+def packaged_configs() -> list[str]:
+    """Names of the packaged configurations (one per vehicle model)."""
+    folder = resources.files(__package__).joinpath(PACKAGED_DIR)
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
 def load_config(path: str | Path | None = None) -> MonitorConfig:
-    """Load and validate a monitor YAML file (default: the packaged one)."""
-    if path is None:
-        resource = resources.files(__package__).joinpath("config", DEFAULT_CONFIG)
-        text, origin = resource.read_text(encoding="utf-8"), DEFAULT_CONFIG
+    """Load and validate a monitor YAML file: a path, or a packaged name (``hs77``, ``ls20``).
+
+    A plain name (no ``/``, no ``.yaml``) is looked up among the packaged
+    configurations; ``None`` is the default vehicle's.
+    """
+    name = DEFAULT_VEHICLE if path is None else str(path)
+    if "/" not in name and not name.endswith((".yaml", ".yml")):
+        resource = resources.files(__package__).joinpath(PACKAGED_DIR, f"{name}.yaml")
+        if not resource.is_file():
+            raise ConfigError(f"{name}: no such packaged monitor configuration "
+                              f"(packaged: {', '.join(packaged_configs())}) and not a YAML path")
+        text, origin = resource.read_text(encoding="utf-8"), f"{PACKAGED_DIR}/{name}.yaml"
     else:
-        origin = str(path)
+        origin = name
         try:
-            text = Path(path).read_text(encoding="utf-8")
+            text = Path(name).read_text(encoding="utf-8")
         except OSError as exc:
             raise ConfigError(f"{origin}: cannot read: {exc.strerror}") from exc
     try:

@@ -1,20 +1,301 @@
-"""The ``monitor`` node (skeleton: starts, logs, stops cleanly)."""
+"""The ``monitor`` node: rolling DN / CDN and alarms on the ROS network.
+
+A thin adapter around :class:`maglev_monitor.stream.StreamMonitor`: it turns
+the simulator's body accelerations and magnet forces (live, or replayed from
+a bag) into calls of the pure library and its results into messages:
+
+- ``/maglev/monitor/dn`` (``DnArray``) and ``/maglev/monitor/cdn``
+  (``CdnStatus``) once per hop, stamped with the sim time of the window end;
+- ``/maglev/monitor/alarm`` (``CdnAlarm``, TRANSIENT_LOCAL): every level
+  change of the CDN and of each component, plus each quantity's level when
+  monitoring starts, so a late subscriber learns the current levels at once;
+- ``/diagnostics`` at 1 Hz (wall clock): state, levels, stream counters.
+
+Everything published on the monitor topics depends on message contents only
+(step order, stamps), never on arrival timing, so replaying a bag gives the
+live results.  Messages that arrive before the layout are queued, not lost.
+
+Parameters: ``config`` (packaged name such as ``hs77`` or a YAML path; empty:
+the packaged one for the layout's vehicle), ``vehicle`` (choose the packaged
+config without waiting for the layout), ``window`` / ``hop`` (s, 0 = the
+configuration's), ``max_gap_fill`` (lost steps bridged by interpolation).
+"""
 
 from __future__ import annotations
 
+import time
+from collections import deque
 from collections.abc import Sequence
 
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile
+from std_msgs.msg import Header
 
-from maglev_common.runtime import run_nodes
+from maglev_common import topics
+from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
+from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_msgs.msg import (
+    BodyAccelerations,
+    CdnAlarm,
+    CdnStatus,
+    ChannelDn,
+    ControlPoint,
+    DnArray,
+    MagnetForces,
+    VehicleLayout,
+)
+
+from .alarm import AlarmEvent, Level
+from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .rolling import CDN_SOURCE
+from .sources import ControlPointInfo, Layout, SourceError
+from .stream import StreamMonitor, StreamUpdate
+
+KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
+#: Input queue: lossless (keep-all, reliable) so a slow hop back-pressures instead of dropping samples.
+INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=MONITORING.reliability,
+                       durability=MONITORING.durability)
+MAX_QUEUED = 120_000  # messages held while waiting for the layout (60 s of both streams at 1 kHz)
+DIAGNOSTIC_LEVELS = {Level.NORMAL: DiagnosticStatus.OK, Level.WARNING: DiagnosticStatus.WARN,
+                     Level.CRITICAL: DiagnosticStatus.ERROR}
+ALARM_SOURCE_CDN = "cdn"  # CdnAlarm.source of the CDN (components use their channel names)
+
+
+def stamp_ns(header: Header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def ros_header(nanoseconds: int, frame_id: str) -> Header:
+    header = Header(frame_id=frame_id)
+    header.stamp.sec, header.stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+    return header
+
+
+def layout_of(message: VehicleLayout) -> Layout:
+    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body)
+                   for p in message.control_points)
+    return Layout(message.vehicle, message.control_period, points)
+
+
+def threshold_crossed(config: MonitorConfig, event: AlarmEvent) -> float:
+    """The threshold whose crossing caused ``event`` (entry going up, entry - hysteresis going down)."""
+    alarm = config.alarm
+    if event.level > event.previous:
+        return alarm.entry(event.level)
+    if event.level == event.previous:
+        return alarm.entry(event.level) if event.level > Level.NORMAL else alarm.warning
+    return alarm.entry(Level(event.level + 1)) - alarm.hysteresis
 
 
 class MonitorNode(Node):
-    """Placeholder until the node's behaviour lands."""
+    """Subscribes to the vibration streams, publishes DN, CDN, alarms and diagnostics."""
 
     def __init__(self) -> None:
-        super().__init__("monitor")
-        self.get_logger().info("monitor ready")
+        super().__init__("monitor", namespace="/maglev")
+        self._declare_parameters()
+        self.config_name = str(self.get_parameter("config").value)
+        self.config: MonitorConfig | None = None
+        if self.config_name or self.get_parameter("vehicle").value:
+            self.config = self._load_config(self.config_name or str(self.get_parameter("vehicle").value))
+        self.stream: StreamMonitor | None = None
+        self.waiting: deque[tuple[str, object]] = deque(maxlen=MAX_QUEUED)
+        self.error = ""
+        self.started_levels = False
+        self.last_update: StreamUpdate | None = None
+        self.latency_s: deque[float] = deque(maxlen=1000)  # wall s, window-end message -> published
+        self._create_io()
+        what = f"configuration {self.config_name or self.get_parameter('vehicle').value}" if self.config else \
+            "the configuration of the layout's vehicle"
+        self.get_logger().info(f"monitor ready: waiting for the vehicle layout on {topics.LAYOUT} ({what})")
+
+    # ------------------------------------------------------------ set-up
+    def _declare_parameters(self) -> None:
+        declare = self.declare_parameter
+        declare("config", "", ParameterDescriptor(
+            description="packaged monitor configuration (hs77, ls20) or YAML path; empty = the layout's vehicle"))
+        declare("vehicle", "", ParameterDescriptor(description="packaged configuration to use; empty = from layout"))
+        declare("window", 0.0, ParameterDescriptor(description="s, rolling window length; 0 = configuration's"))
+        declare("hop", 0.0, ParameterDescriptor(description="s, time between updates; 0 = configuration's"))
+        declare("max_gap_fill", 5, ParameterDescriptor(
+            description="lost steps up to this many are bridged by linear interpolation; longer gaps read invalid"))
+
+    def _load_config(self, name: str) -> MonitorConfig:
+        window = float(self.get_parameter("window").value) or None
+        hop = float(self.get_parameter("hop").value) or None
+        try:
+            return with_timing(load_config(name), window, hop)
+        except ConfigError as error:
+            raise StartupError(f"monitor configuration: {error}") from None
+
+    def _create_io(self) -> None:
+        self.dn_publisher = self.create_publisher(DnArray, topics.DN, MONITORING)
+        self.cdn_publisher = self.create_publisher(CdnStatus, topics.CDN_STATUS, MONITORING)
+        self.alarm_publisher = self.create_publisher(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+        self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
+        self.create_subscription(BodyAccelerations, topics.BODY_ACCELERATIONS, self._on_accelerations, INPUT_QOS)
+        self.create_subscription(MagnetForces, topics.MAGNET_FORCES, self._on_forces, INPUT_QOS)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+    # ------------------------------------------------------------ input
+    def _on_layout(self, message: VehicleLayout) -> None:
+        layout = layout_of(message)
+        if self.stream is not None and self.stream.layout == layout:
+            return
+        try:
+            config = self.config or self._config_for(layout.vehicle)
+            self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value))
+        except (StartupError, SourceError) as error:
+            self._fatal(str(error))
+            return
+        self.config, self.started_levels = config, False
+        self.get_logger().info(
+            f"monitoring {layout.vehicle}: {len(config.channels)} channels, CDN of "
+            f"{len(config.cdn.components)} components, {config.window_s:g} s windows every {config.hop_s:g} s")
+        while self.waiting and self.stream is not None:
+            kind, queued = self.waiting.popleft()
+            self._dispatch(kind, queued)
+
+    def _config_for(self, vehicle: str) -> MonitorConfig:
+        config = self._load_config(vehicle)
+        self.config_name = vehicle
+        return config
+
+    def _on_accelerations(self, message: BodyAccelerations) -> None:
+        self._receive("accelerations", message)
+
+    def _on_forces(self, message: MagnetForces) -> None:
+        self._receive("forces", message)
+
+    def _receive(self, kind: str, message: object) -> None:
+        if self.error:
+            return
+        if self.stream is None:
+            self.waiting.append((kind, message))
+            return
+        self._dispatch(kind, message)
+
+    def _dispatch(self, kind: str, message) -> None:
+        arrived = time.monotonic()
+        stream = self.stream
+        try:
+            if kind == "accelerations":
+                updates = stream.accelerations(
+                    message.step, stamp_ns(message.header), message.body_names, message.body_kinds,
+                    np.frombuffer(message.vertical, dtype=np.float64),
+                    np.frombuffer(message.lateral, dtype=np.float64))
+            else:
+                updates = stream.forces(message.step, stamp_ns(message.header), message.control_point_ids,
+                                        np.frombuffer(message.force, dtype=np.float64))
+        except SourceError as error:
+            self._fatal(str(error))
+            return
+        for update in updates:
+            self._publish(update)
+            self.latency_s.append(time.monotonic() - arrived)
+
+    def _fatal(self, text: str) -> None:
+        """A configuration that does not fit the vehicle: say which channel, report, stop (status 2)."""
+        self.error = text
+        self.get_logger().error(f"cannot monitor: {text}")
+        self._publish_diagnostics()
+        request_stop(2, "configuration does not fit the vehicle")
+
+    # ------------------------------------------------------------ output
+    def _publish(self, item: StreamUpdate) -> None:
+        config, update = self.config, item.update
+        frame = self.stream.layout.vehicle
+        header = ros_header(item.stamp_ns, frame)
+        self.dn_publisher.publish(DnArray(header=header, window_length=config.window_s, channels=[
+            ChannelDn(name=name, dn=r.value, valid=r.valid, reason=r.reason, imf_count=len(r.imfs))
+            for name, r in update.channels.items()]))
+        names = [c.channel for c in config.cdn.components]
+        self.cdn_publisher.publish(CdnStatus(
+            header=header, cdn=update.cdn.value, valid=update.cdn.valid, level=int(update.levels[CDN_SOURCE]),
+            component_names=names, component_dn=[update.channels[n].value for n in names],
+            component_levels=[int(update.levels[n]) for n in names]))
+        events = list(update.events)
+        if not self.started_levels:
+            events = self._initial_events(item) + events
+            self.started_levels = True
+        for event in events:
+            self._announce(event, item, header)
+        self.last_update = item
+
+    def _initial_events(self, item: StreamUpdate) -> list[AlarmEvent]:
+        """Each quantity's level when monitoring starts (so the latched topic always holds a level)."""
+        update = item.update
+        initial = []
+        for source, level in update.levels.items():
+            if any(e.source == source for e in update.events):
+                continue
+            result = update.cdn if source == CDN_SOURCE else update.channels[source]
+            state = f"{result.value:.3f}" if result.valid else f"not available ({result.reason})"
+            initial.append(AlarmEvent(source, level, level, result.value,
+                                      f"{source} {state}: monitoring started, level {level.name}"))
+        return initial
+
+    def _announce(self, event: AlarmEvent, item: StreamUpdate, header: Header) -> None:
+        config, update = self.config, item.update
+        over = [c.channel for c in config.cdn.components
+                if update.channels[c.channel].valid and update.channels[c.channel].value > config.alarm.warning]
+        self.alarm_publisher.publish(CdnAlarm(
+            header=header, source=ALARM_SOURCE_CDN if event.source == CDN_SOURCE else event.source,
+            level=int(event.level), previous_level=int(event.previous), value=event.value,
+            threshold=threshold_crossed(config, event), components_over_threshold=over, text=event.text))
+        self._log(event, item.stamp_ns * 1e-9)
+
+    def _log(self, event: AlarmEvent, stamp_s: float) -> None:
+        end = stamp_s + 1.0 / self.config.source_rate_hz  # the last sample's period ends here
+        where = f"(window {end - self.config.window_s:.1f}-{end:.1f} s of simulated time)"
+        logger = self.get_logger()
+        if event.level == event.previous:
+            logger.info(f"{event.text} {where}")
+            return
+        text = (f"{event.source} {'rose' if event.level > event.previous else 'fell'} to {event.level.name}: "
+                f"{event.text} {where}")
+        # rclpy fixes a call site's severity at its first use: one call per severity
+        if event.level == Level.CRITICAL:
+            logger.error(text)
+        elif event.level == Level.WARNING:
+            logger.warning(text)
+        else:
+            logger.info(text)
+
+    def _publish_diagnostics(self) -> None:
+        level, message, values = DiagnosticStatus.OK, "waiting for the vehicle layout", {}
+        if self.error:
+            level, message = DiagnosticStatus.ERROR, self.error
+        elif self.stream is not None:
+            values.update(self.stream.counters.as_dict())
+            values.update(vehicle=self.stream.layout.vehicle, config=self.config_name,
+                          window_s=self.config.window_s, hop_s=self.config.hop_s)
+            message = "filling the first window"
+            if self.last_update is not None:
+                level, message, more = self._health(self.last_update)
+                values.update(more)
+        values["queued_before_layout"] = len(self.waiting)
+        self.diagnostics_publisher.publish(DiagnosticArray(
+            header=Header(stamp=self.get_clock().now().to_msg()),
+            status=[DiagnosticStatus(level=level, name="maglev: monitor", message=message,
+                                     hardware_id=self.stream.layout.vehicle if self.stream else "",
+                                     values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
+
+    def _health(self, item: StreamUpdate) -> tuple[bytes, str, dict[str, object]]:
+        update = item.update
+        worst = max(update.levels.values())
+        cdn = f"CDN {update.cdn.value:.3f}" if update.cdn.valid else f"CDN not available ({update.cdn.reason})"
+        raised = [f"{s} {lvl.name}" for s, lvl in update.levels.items() if lvl > Level.NORMAL]
+        message = cdn + (": " + ", ".join(raised) if raised else ": all levels NORMAL")
+        values: dict[str, object] = {"sim_time": f"{item.stamp_ns * 1e-9:.3f}", "cdn": update.cdn.value,
+                                     "compute_ms_last_hop": f"{update.compute_s * 1e3:.1f}"}
+        if self.latency_s:
+            values["processing_latency_ms_max"] = f"{max(self.latency_s) * 1e3:.1f}"
+        values.update({f"level.{s}": lvl.name for s, lvl in update.levels.items()})
+        return DIAGNOSTIC_LEVELS[worst], message, values
 
 
 def main(argv: Sequence[str] | None = None) -> int:

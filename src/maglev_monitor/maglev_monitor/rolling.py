@@ -114,7 +114,7 @@ class Monitor:
         updates: list[MonitorUpdate] = []
         done = 0
         while done < total:
-            step = min(total - done, self._samples_to_next_hop())
+            step = min(total - done, self.samples_to_next_hop())
             for name, buf in self._buffers.items():
                 buf.extend(blocks[name][done:done + step])
             done += step
@@ -143,6 +143,10 @@ class Monitor:
     def _channel_dn(self, channel: ChannelConfig) -> DnResult:
         x = self._buffers[channel.name].values()
         reason = check_window(x, self.config.dn)  # on raw samples: flatness is scale-relative
+        if not reason and channel.noise_floor > 0.0:
+            rms = float(np.std(x))
+            if rms < channel.noise_floor:
+                reason = f"quiet: RMS {rms:.3g} below the noise floor {channel.noise_floor:g}"
         if reason:
             return DnResult.invalid(reason)
         x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
@@ -160,7 +164,8 @@ class Monitor:
         n = sizes.pop() if sizes else 0
         return {name: arrays.get(name, np.full(n, np.nan)) for name in self._buffers}
 
-    def _samples_to_next_hop(self) -> int:
+    def samples_to_next_hop(self) -> int:
+        """Samples still to push before the next update (the first needs a full window)."""
         window, hop = self.config.window_samples, self.config.hop_samples
         if self.samples_seen < window:
             return window - self.samples_seen

@@ -30,7 +30,7 @@ def test_default_config_is_hs77_set() -> None:
 
 def _default_tree() -> dict:
     return yaml.safe_load(
-        (Path(__file__).parents[1] / "maglev_monitor" / "config" / "monitor.yaml").read_text()
+        (Path(__file__).parents[1] / "maglev_monitor" / "config" / "hs77.yaml").read_text()
     )
 
 
@@ -65,7 +65,13 @@ def _set(tree: dict, dotted: str, value: object) -> None:
         ("window_s", 8.0005, "window_s"),
         ("dn.max_imfs", 2.5, "dn.max_imfs"),
         ("dn.trim_period", 1.0, "dn"),
-        ("channels.3.source", {"index": 0}, "channels[3].source.field"),
+        ("channels.3.source", {"body": "carbody"}, "channels[3].source.topic"),
+        ("channels.3.source", {"topic": "body_accelerations", "body": "carbody"}, "channels[3].source.axis"),
+        ("channels.3.source", {"topic": "body_accelerations", "body": "x", "kind": "bogie", "axis": "lateral"},
+         "channels[3].source"),
+        ("channels.6.source", {"topic": "magnet_forces", "control_point": "cp00", "reduce": "max"},
+         "channels[6].source.reduce"),
+        ("channels.0.noise_floor", -1.0, "channels[0].noise_floor"),
     ],
 )
 def test_errors_name_file_and_field(tmp_path: Path, dotted: str, value: object,

@@ -4,8 +4,15 @@
 # decimated to rate_hz before the DN.  Keep rate_hz near ten times the
 # highest frequency of interest: the DN reads intra-wave modulation at twice
 # the carrier frequency, which must stay well below Nyquist.
-# source.field / source.index tell the ROS adapter where the channel lives in
-# the simulator's monitor message (field name, element index).
+# source says where the channel lives in the simulator's messages:
+#   {topic: body_accelerations, body: <body name>, axis: vertical | lateral}
+#   {topic: body_accelerations, kind: <body kind>, axis: ..., reduce: mean | sum}
+#   {topic: magnet_forces, control_point: <control point name>}
+#   {topic: magnet_forces, body: <magnet body> | kind: levitation | guidance, reduce: mean | sum}
+# Names are checked against the vehicle layout when the first messages arrive.
+# noise_floor (RMS, channel units): a quieter window has no meaningful DN (it
+# would be the DN of round-off: a symmetric vehicle on a vertical-only track
+# has lateral accelerations of 1e-16 m/s^2) and reads invalid instead.
 
 vehicle: hs77
 source_rate_hz: 1000.0
@@ -42,33 +49,41 @@ cdn:
 channels:
   - name: carbody_vertical_accel
     role: vertical_carbody
-    source: {field: carbody_accel, index: 0}    # z
+    source: {topic: body_accelerations, body: carbody, axis: vertical}
     rate_hz: 50.0
+    noise_floor: 1.0e-4   # m/s^2
   - name: bogie_vertical_accel
     role: vertical_bogie
-    source: {field: bogie_accel_z, index: 0}    # bogie 1
+    source: {topic: body_accelerations, body: bogie1, axis: vertical}
     rate_hz: 200.0
+    noise_floor: 1.0e-4
   - name: suspension_magnet_vertical_accel
     role: vertical_suspension_magnet
-    source: {field: suspension_magnet_accel_z, index: 0}   # magnet 1 left
+    source: {topic: body_accelerations, body: smag1L, axis: vertical}
     rate_hz: 200.0
+    noise_floor: 1.0e-4
   - name: carbody_lateral_accel
     role: lateral_carbody
-    source: {field: carbody_accel, index: 1}    # y
+    source: {topic: body_accelerations, body: carbody, axis: lateral}
     rate_hz: 50.0
+    noise_floor: 1.0e-4
   - name: bogie_lateral_accel
     role: lateral_bogie
-    source: {field: bogie_accel_y, index: 0}
+    source: {topic: body_accelerations, body: bogie1, axis: lateral}
     rate_hz: 200.0
+    noise_floor: 1.0e-4
   - name: guide_magnet_lateral_accel
     role: lateral_guide_magnet
-    source: {field: guide_magnet_accel_y, index: 0}
+    source: {topic: body_accelerations, body: gmag1L, axis: lateral}
     rate_hz: 200.0
+    noise_floor: 1.0e-4
   - name: suspension_force
     role: suspension_force
-    source: {field: suspension_force, index: 0}
+    source: {topic: magnet_forces, control_point: cp00_smag1L_front}
     rate_hz: 200.0
+    noise_floor: 1.0e-2   # N
   - name: guidance_force
     role: guidance_force
-    source: {field: guidance_force, index: 0}
+    source: {topic: magnet_forces, control_point: cp28_gmag1L_front}
     rate_hz: 200.0
+    noise_floor: 1.0e-2

@@ -1,0 +1,74 @@
+# Rolling DN / CDN monitor for the ls20 low-speed vehicle: no bogies and no guide
+# magnets (its modules levitate and guide), so the CDN combines carbody and
+# module vibration; only levitation control points carry a magnet force.
+#
+# Channels are sampled at source_rate_hz; each is low-pass filtered and
+# decimated to rate_hz before the DN.  Keep rate_hz near ten times the
+# highest frequency of interest: the DN reads intra-wave modulation at twice
+# the carrier frequency, which must stay well below Nyquist.
+# source says where the channel lives in the simulator's messages:
+#   {topic: body_accelerations, body: <body name>, axis: vertical | lateral}
+#   {topic: body_accelerations, kind: <body kind>, axis: ..., reduce: mean | sum}
+#   {topic: magnet_forces, control_point: <control point name>}
+#   {topic: magnet_forces, body: <magnet body> | kind: levitation | guidance, reduce: mean | sum}
+# Names are checked against the vehicle layout when the first messages arrive.
+# noise_floor (RMS, channel units): a quieter window has no meaningful DN (it
+# would be the DN of round-off: a symmetric vehicle on a vertical-only track
+# has lateral accelerations of 1e-16 m/s^2) and reads invalid instead.
+
+vehicle: ls20
+source_rate_hz: 1000.0
+window_s: 8.0     # holds several periods of the ~1 Hz carbody modes
+hop_s: 1.0
+
+dn:
+  energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
+  trim_periods: 1.0        # drop one dominant period at each window end
+  trim_min_s: 0.25         # ... and at least this (decimation/EMD edge effects)
+  min_periods: 3.0         # slower IMFs (< 3 periods per window) are ignored
+  extend_fraction: 0.25    # mirror-extend the window before sifting (end effects)
+  min_samples_per_period: 32   # coarser IMFs are spline-upsampled for quadrature
+  min_samples: 64
+  min_extrema: 8
+  max_imfs: 8
+
+alarm:
+  warning: 0.1      # NORMAL <= 0.1 < WARNING
+  critical: 0.2     # WARNING <= 0.2 < CRITICAL
+  hysteresis: 0.01  # a level is left only 0.01 below its threshold
+
+cdn:
+  rule: weighted_mean   # weighted_mean | rms | max
+  min_components: 2     # fewer valid components make the CDN invalid
+  components:
+    - {channel: carbody_vertical_accel, weight: 1.0}
+    - {channel: module_vertical_accel, weight: 1.0}
+    - {channel: carbody_lateral_accel, weight: 1.0}
+    - {channel: module_lateral_accel, weight: 1.0}
+
+channels:
+  - name: carbody_vertical_accel
+    role: vertical_carbody
+    source: {topic: body_accelerations, body: carbody, axis: vertical}
+    rate_hz: 50.0
+    noise_floor: 1.0e-4   # m/s^2
+  - name: module_vertical_accel
+    role: vertical_module
+    source: {topic: body_accelerations, body: mod1L, axis: vertical}
+    rate_hz: 200.0
+    noise_floor: 1.0e-4
+  - name: carbody_lateral_accel
+    role: lateral_carbody
+    source: {topic: body_accelerations, body: carbody, axis: lateral}
+    rate_hz: 50.0
+    noise_floor: 1.0e-4
+  - name: module_lateral_accel
+    role: lateral_module
+    source: {topic: body_accelerations, body: mod1L, axis: lateral}
+    rate_hz: 200.0
+    noise_floor: 1.0e-4
+  - name: suspension_force
+    role: suspension_force
+    source: {topic: magnet_forces, control_point: cp00_mod1L_front}
+    rate_hz: 200.0
+    noise_floor: 1.0e-2   # N

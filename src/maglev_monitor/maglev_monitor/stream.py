@@ -1,0 +1,176 @@
+"""Step-ordered monitoring of the simulator's message streams (no ROS).
+
+The simulator publishes, per control step, one body-acceleration message and
+one magnet-force message.  The monitor's result must depend only on what
+those messages contain -- never on when or in which interleaving they
+arrive -- so that a bag replayed into a fresh monitor reproduces the live
+run exactly.  Hence:
+
+- samples are joined by ``step`` and fed to the rolling :class:`Monitor` in
+  step order; the window end of an update is the stamp of its last sample;
+- a step already fed, or older than one already received on the same topic,
+  is a duplicate (the lockstep simulator re-sends frames) and is dropped;
+- a step is final once every topic has delivered it or a later step (each
+  topic arrives in order, as DDS delivers one writer's samples); if a topic
+  skipped it, it is lost;
+- lost steps are filled: a short run (``max_gap_fill`` steps) by linear
+  interpolation between its neighbours, a longer one by NaN, which makes the
+  affected channels read invalid until the window has passed the hole --
+  never a DN of invented data.  At most one window of filler is inserted,
+  which flushes every real sample; the stamps keep the true time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from .config import MonitorConfig
+from .critical import FloatArray
+from .rolling import Monitor, MonitorUpdate
+from .sources import (
+    ACCELERATIONS,
+    FORCES,
+    Binding,
+    Layout,
+    bind_accelerations,
+    bind_forces,
+    channels_of,
+    check_vehicle,
+    read_accelerations,
+    read_forces,
+)
+
+
+@dataclass(frozen=True)
+class StreamUpdate:
+    """One hop's results, stamped with the simulation time of the window end."""
+
+    stamp_ns: int  #: sim time of the window's last sample
+    step: int  #: step of the window's last sample
+    update: MonitorUpdate
+
+
+@dataclass
+class StreamCounters:
+    """What the stream handling did, for diagnostics."""
+
+    steps: int = 0  #: real steps fed to the monitor
+    duplicates: int = 0  #: messages dropped as already seen
+    lost: int = 0  #: steps filled in (missing or incomplete)
+    interpolated: int = 0  #: of those, filled by interpolation
+
+    def as_dict(self) -> dict[str, int]:
+        return {"steps": self.steps, "duplicates": self.duplicates, "lost_steps": self.lost,
+                "interpolated_steps": self.interpolated}
+
+
+class StreamMonitor:
+    """Joins the acceleration and force streams by step and runs the rolling monitor."""
+
+    def __init__(self, config: MonitorConfig, layout: Layout, max_gap_fill: int = 5) -> None:
+        check_vehicle(config, layout)
+        self.config, self.layout, self.max_gap_fill = config, layout, max_gap_fill
+        self.monitor = Monitor(config)
+        self.names = [c.name for c in config.channels]
+        self.topics = tuple(t for t in (ACCELERATIONS, FORCES) if channels_of(config, t))
+        self.counters = StreamCounters()
+        self._last_on_topic = dict.fromkeys(self.topics, -1)
+        self._pending: dict[int, dict[str, dict[str, FloatArray]]] = {}
+        self._stamps: dict[int, int] = {}
+        self._bound: dict[str, tuple[tuple, list[Binding]]] = {}
+        self._next_step: int | None = None
+        self._last: tuple[int, FloatArray] | None = None  # (stamp_ns, row) of the last real step
+        self._rows: list[FloatArray] = []
+        self._row_stamps: list[int] = []
+        self._row_steps: list[int] = []
+
+    # ------------------------------------------------------------ input
+    def accelerations(self, step: int, stamp_ns: int, names: Sequence[str], kinds: Sequence[str],
+                      vertical: ArrayLike, lateral: ArrayLike) -> list[StreamUpdate]:
+        """One body-acceleration message; returns the updates it completes."""
+        if ACCELERATIONS not in self.topics:
+            return []
+        bindings = self._binding(ACCELERATIONS, (tuple(names), tuple(kinds)),
+                                 lambda: bind_accelerations(self.config, names, kinds))
+        return self._take(ACCELERATIONS, step, stamp_ns, lambda: read_accelerations(bindings, vertical, lateral))
+
+    def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike) -> list[StreamUpdate]:
+        """One magnet-force message; returns the updates it completes."""
+        if FORCES not in self.topics:
+            return []
+        bindings = self._binding(FORCES, (tuple(ids),), lambda: bind_forces(self.config, self.layout, ids))
+        return self._take(FORCES, step, stamp_ns, lambda: read_forces(bindings, force))
+
+    # ------------------------------------------------------------ joining
+    def _binding(self, topic: str, key: tuple, make) -> list[Binding]:
+        """Bindings for this message's element list, rebuilt only when it changes."""
+        cached = self._bound.get(topic)
+        if cached is None or cached[0] != key:
+            cached = (key, make())
+            self._bound[topic] = cached
+        return cached[1]
+
+    def _take(self, topic: str, step: int, stamp_ns: int, read) -> list[StreamUpdate]:
+        if step <= self._last_on_topic[topic] or (self._next_step is not None and step < self._next_step):
+            self.counters.duplicates += 1
+            return []
+        self._last_on_topic[topic] = step
+        self._pending.setdefault(step, {})[topic] = read()
+        self._stamps.setdefault(step, stamp_ns)
+        return self._release()
+
+    def _release(self) -> list[StreamUpdate]:
+        """Feed every final step, in step order."""
+        settled = min(self._last_on_topic.values())
+        updates: list[StreamUpdate] = []
+        for step in sorted(s for s in self._pending if s <= settled):
+            parts, stamp_ns = self._pending.pop(step), self._stamps.pop(step)
+            if len(parts) < len(self.topics):
+                continue  # one topic lost it: the gap is filled when the next full step arrives
+            values = {k: v for part in parts.values() for k, v in part.items()}
+            row = np.array([values[name] for name in self.names], dtype=float)
+            updates += self._feed(step, stamp_ns, row)
+        return updates
+
+    # ------------------------------------------------------------ feeding
+    def _feed(self, step: int, stamp_ns: int, row: FloatArray) -> list[StreamUpdate]:
+        if self._next_step is not None and step > self._next_step and self._last is not None:
+            self._fill(step, stamp_ns, row)
+        self._queue(step, stamp_ns, row)
+        self._last = (stamp_ns, row)
+        self._next_step = step + 1
+        self.counters.steps += 1
+        return self._flush()
+
+    def _fill(self, step: int, stamp_ns: int, row: FloatArray) -> None:
+        """Fill the steps between the last fed one and ``step`` (see module doc)."""
+        missing = step - self._next_step
+        self.counters.lost += missing
+        last_stamp, last_row = self._last
+        first = self._next_step - 1  # step of last_row
+        interpolate = missing <= self.max_gap_fill
+        if interpolate:
+            self.counters.interpolated += missing
+        for k in range(max(self._next_step, step - self.config.window_samples), step):
+            frac = (k - first) / (step - first)
+            filler = last_row + frac * (row - last_row) if interpolate else np.full_like(row, np.nan)
+            self._queue(k, int(round(last_stamp + frac * (stamp_ns - last_stamp))), filler)
+
+    def _queue(self, step: int, stamp_ns: int, row: FloatArray) -> None:
+        self._rows.append(row)
+        self._row_stamps.append(stamp_ns)
+        self._row_steps.append(step)
+
+    def _flush(self) -> list[StreamUpdate]:
+        """Push whole hops into the monitor; each update ends at its last pushed row."""
+        updates = []
+        while len(self._rows) >= (need := self.monitor.samples_to_next_hop()):
+            block = np.stack(self._rows[:need])
+            (update,) = self.monitor.push({name: block[:, i] for i, name in enumerate(self.names)})
+            updates.append(StreamUpdate(self._row_stamps[need - 1], self._row_steps[need - 1], update))
+            del self._rows[:need], self._row_stamps[:need], self._row_steps[:need]
+        return updates

@@ -1,0 +1,437 @@
+"""Parameter sweep: DN / CDN of the in-process simulator over a grid of cases.
+
+``ros2 run maglev_monitor sweep <grid.yaml> -o <outdir> [--workers N] [--scheduler tcp://host:8786]``
+
+Each case is one in-process simulator run (``maglev_sim.runner.run``) over a
+harmonic track irregularity, analysed by the same pure rolling
+:class:`Monitor` and channel bindings as the live node.  Each DN and the CDN
+is reported by three statistics over the run's full windows:
+
+- ``first``: the first window, which starts where the vehicle enters the
+  irregular section (the irregularity fades in over 0.5 s), so it holds the
+  vehicle's run-in response -- free vibration of its modes on top of the
+  forced response;
+- ``mean``: the mean over the windows starting after ``settle`` s (the
+  steady forced response);
+- ``last``: the final window.
+
+``statistics`` chooses which of them get figures (all are in the CSV).  Cases run in local worker processes
+(``concurrent.futures``) or, with ``--scheduler``, on a Dask distributed
+cluster.  Each finished case is cached as ``<outdir>/cache/<hash>.json``
+(hash of the case's full specification, monitor configuration included), so
+an interrupted sweep resumes where it stopped.  Outputs: ``results.csv`` and
+PNG figures (DN of carbody / bogie / suspension magnet and CDN against
+wavelength and amplitude, one line per magnet type).
+
+Grid YAML::
+
+    base:                  # scenario fields (maglev_sim.scenario) shared by all cases
+      vehicle: hs77
+      speed_kmh: 600.0
+      duration: 16.0
+    monitor: {config: hs77, window: 8.0, hop: 1.0}   # window/hop optional
+    settle: 2.0            # s, windows starting earlier are not in `mean`
+    statistics: [first, mean]   # figure sets (first | mean | last)
+    families:              # each a cartesian product of `vary`, with `fixed` added
+      - name: wavelength
+        vary: {wavelength: [10, 20, 50, 100, 200], magnet_type: [ems, ems_pm, ems_sc]}
+        fixed: {amplitude: 0.001}
+
+Case keys: ``wavelength`` (m), ``amplitude`` (m), ``direction`` (vertical |
+lateral, default vertical), and any scenario field (``magnet_type``,
+``speed_kmh``, ``gains``, ``gain_overrides``, ``duration``, ...).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import hashlib
+import itertools
+import json
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .rolling import CDN_SOURCE, Monitor
+from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
+
+CACHE_VERSION = 1  # bump when a change alters case results
+TRACK_KEYS = ("wavelength", "amplitude", "direction")
+STATISTICS = ("first", "mean", "last")
+#: Figure panels: (channel role, title); the CDN gets its own figure.
+DN_PANELS = (("vertical_carbody", "carbody vertical"), ("vertical_bogie", "bogie vertical"),
+             ("vertical_suspension_magnet", "suspension magnet vertical"))
+
+
+class SweepError(ValueError):
+    """Invalid grid file; the message names the file and field."""
+
+
+@dataclass(frozen=True)
+class Grid:
+    """A validated sweep grid."""
+
+    origin: str
+    base: dict[str, Any]
+    monitor: dict[str, Any]
+    settle: float
+    statistics: tuple[str, ...]  #: which statistics get figures
+    cases: tuple[dict[str, Any], ...]  #: each with 'family' and its parameters
+
+
+# ------------------------------------------------------------ grid file
+def _expect(condition: bool, origin: str, field: str, message: str) -> None:
+    if not condition:
+        raise SweepError(f"{origin}: {field}: {message}")
+
+
+def _family_cases(family: Any, where: str, origin: str) -> list[dict[str, Any]]:
+    _expect(isinstance(family, dict), origin, where, "expected a mapping")
+    unknown = sorted(set(family) - {"name", "vary", "fixed"})
+    _expect(not unknown, origin, where, f"unknown field(s): {', '.join(unknown)}")
+    name, vary, fixed = family.get("name"), family.get("vary"), family.get("fixed", {})
+    _expect(isinstance(name, str) and bool(name), origin, f"{where}.name", "expected a non-empty string")
+    _expect(isinstance(vary, dict) and bool(vary), origin, f"{where}.vary", "expected a non-empty mapping")
+    _expect(isinstance(fixed, dict), origin, f"{where}.fixed", "expected a mapping")
+    for key, values in vary.items():
+        _expect(isinstance(values, list) and bool(values), origin, f"{where}.vary.{key}", "expected a non-empty list")
+    keys = list(vary)
+    return [{"family": name, **fixed, **dict(zip(keys, combo, strict=True))}
+            for combo in itertools.product(*(vary[k] for k in keys))]
+
+
+def parse_grid(data: Any, origin: str) -> Grid:
+    """Validate a parsed grid YAML; errors name the file and field."""
+    _expect(isinstance(data, dict), origin, "<top>", "expected a mapping")
+    unknown = sorted(set(data) - {"base", "monitor", "settle", "statistics", "families"})
+    _expect(not unknown, origin, "<top>", f"unknown field(s): {', '.join(unknown)}")
+    base, monitor = data.get("base", {}), data.get("monitor", {})
+    _expect(isinstance(base, dict), origin, "base", "expected a mapping")
+    _expect(isinstance(monitor, dict) and set(monitor) <= {"config", "window", "hop"}, origin, "monitor",
+            "expected a mapping of config, window, hop")
+    settle = data.get("settle", 2.0)
+    _expect(isinstance(settle, (int, float)) and settle >= 0, origin, "settle", f"must be >= 0, got {settle!r}")
+    statistics = data.get("statistics", ["first", "mean"])
+    _expect(isinstance(statistics, list) and bool(statistics) and set(statistics) <= set(STATISTICS), origin,
+            "statistics", f"expected a non-empty list of {', '.join(STATISTICS)}, got {statistics!r}")
+    families = data.get("families")
+    _expect(isinstance(families, list) and bool(families), origin, "families", "expected a non-empty list")
+    cases = [c for i, f in enumerate(families) for c in _family_cases(f, f"families[{i}]", origin)]
+    grid = Grid(origin, base, monitor, float(settle), tuple(statistics), tuple(cases))
+    for i, case in enumerate(grid.cases):  # build every scenario now: a bad case fails before any run
+        try:
+            case_scenario(grid, case)
+        except (ValueError, KeyError) as error:
+            raise SweepError(f"{origin}: case {i} ({describe(case)}): {error}") from None
+    try:
+        monitor_config(grid.monitor)
+    except ConfigError as error:
+        raise SweepError(f"{origin}: monitor: {error}") from None
+    return grid
+
+
+def load_grid(path: str | Path) -> Grid:
+    """Read and validate a grid YAML file (a path or a packaged name under sweeps/)."""
+    text = str(path)
+    if "/" not in text and not text.endswith((".yaml", ".yml")):
+        from importlib import resources
+
+        resource = resources.files(__package__).joinpath("sweeps", f"{text}.yaml")
+        origin, raw = f"sweeps/{text}.yaml", resource.read_text(encoding="utf-8") if resource.is_file() else None
+        if raw is None:
+            raise SweepError(f"{text}: no such grid file or packaged grid")
+    else:
+        origin = text
+        try:
+            raw = Path(text).read_text(encoding="utf-8")
+        except OSError as error:
+            raise SweepError(f"{origin}: cannot read: {error.strerror}") from None
+    try:
+        return parse_grid(yaml.safe_load(raw), origin)
+    except yaml.YAMLError as error:
+        raise SweepError(f"{origin}: invalid YAML: {error}") from None
+
+
+# ------------------------------------------------------------ one case
+def describe(case: dict[str, Any]) -> str:
+    return ", ".join(f"{k}={v}" for k, v in case.items())
+
+
+def scenario_mapping(grid: Grid, case: dict[str, Any]) -> dict[str, Any]:
+    """The scenario YAML mapping of one case: base, case fields, the harmonic track."""
+    fields = {k: v for k, v in case.items() if k not in TRACK_KEYS and k != "family"}
+    track = {"type": "harmonic", "direction": case.get("direction", "vertical"),
+             "wavelength": case["wavelength"], "amplitude": case["amplitude"]}
+    return {**grid.base, **fields, "track": {"components": [track]}, "output": {"plots": False}}
+
+
+def case_scenario(grid: Grid, case: dict[str, Any]):
+    from maglev_sim.scenario import parse_scenario
+
+    return parse_scenario(scenario_mapping(grid, case), f"{grid.origin} [{describe(case)}]")
+
+
+def monitor_config(monitor: dict[str, Any]) -> MonitorConfig:
+    config = load_config(monitor.get("config", "hs77"))
+    return with_timing(config, monitor.get("window"), monitor.get("hop"), "grid monitor")
+
+
+def case_key(spec: dict[str, Any]) -> str:
+    """Cache key: hash of everything that determines the case's result."""
+    text = json.dumps({"version": CACHE_VERSION, **spec}, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def case_spec(grid: Grid, case: dict[str, Any]) -> dict[str, Any]:
+    """Self-contained description of a case (what a worker needs, what the hash covers)."""
+    config = monitor_config(grid.monitor)
+    return {"case": case, "scenario": scenario_mapping(grid, case), "origin": grid.origin,
+            "monitor": grid.monitor, "monitor_config": repr(config), "settle": grid.settle}
+
+
+def _body_kinds(names: Sequence[str]) -> list[str]:
+    from maglev_sim.simulator_node import body_kind  # only kind selectors need it (imports rclpy)
+
+    return [body_kind(n) for n in names]
+
+
+def channel_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
+    """Each configured channel's samples from a run's series (same bindings as the node)."""
+    series, steps = result.series, int(round(result.scenario.settings.duration * config.source_rate_hz))
+    needs_kinds = any(c.source.select == "kind" and c.source.topic == "body_accelerations" for c in config.channels)
+    kinds = _body_kinds(result.bodies) if needs_kinds else [""] * len(result.bodies)
+    layout = Layout(result.scenario.model.name, 1.0 / config.source_rate_hz, tuple(
+        ControlPointInfo(c["id"], c["name"], c["kind"], c["body"]) for c in result.layout))
+    accel = read_accelerations(bind_accelerations(config, result.bodies, kinds),
+                               series["body_accel_z"][:steps], series["body_accel_y"][:steps])
+    force = read_forces(bind_forces(config, layout, [c["id"] for c in result.layout]), series["force"][:steps])
+    return {**accel, **force}
+
+
+def run_case(spec: dict[str, Any]) -> dict[str, Any]:
+    """Simulate and analyse one case; a plain dict (JSON-able) for the cache."""
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import parse_scenario
+
+    t0 = time.perf_counter()
+    scenario = parse_scenario(spec["scenario"], f"{spec['origin']} [{describe(spec['case'])}]")
+    result = run(scenario)
+    sim_wall = time.perf_counter() - t0
+    config = monitor_config(spec["monitor"])
+    out: dict[str, Any] = {"case": spec["case"], "events": [str(e) for e in result.events],
+                           "sim_wall_s": sim_wall, "roles": {c.name: c.role for c in config.channels},
+                           "windows": []}
+    if result.events:
+        out["wall_s"] = time.perf_counter() - t0
+        return out
+    updates = Monitor(config).push(channel_series(config, result))
+    for u in updates:
+        values = {name: (r.value if r.valid else None) for name, r in u.channels.items()}
+        values[CDN_SOURCE] = u.cdn.value if u.cdn.valid else None
+        out["windows"].append({"end": u.time, **values})
+    out["window_s"] = config.window_s
+    out["wall_s"] = time.perf_counter() - t0
+    return out
+
+
+def case_statistics(result: dict[str, Any], settle: float) -> dict[str, dict[str, float]]:
+    """Per statistic (first | mean | last) and quantity: the DN or CDN (NaN: no valid value)."""
+    windows = result["windows"]
+    settled = [w for w in windows if w["end"] - result.get("window_s", 0.0) >= settle - 1e-9]
+    names = [k for k in (windows[0] if windows else {}) if k != "end"]
+    stats: dict[str, dict[str, float]] = {s: {} for s in STATISTICS}
+    for name in names:
+        values = [w[name] for w in settled if w[name] is not None]
+        stats["mean"][name] = float(np.mean(values)) if values else math.nan
+        for key, window in (("first", windows[0]), ("last", windows[-1])):
+            stats[key][name] = math.nan if window[name] is None else float(window[name])
+    return stats
+
+
+def column(quantity: str, statistic: str) -> str:
+    """CSV column of a quantity's statistic: ``cdn_mean``, ``dn_<channel>_first``."""
+    return f"cdn_{statistic}" if quantity == CDN_SOURCE else f"dn_{quantity}_{statistic}"
+
+
+# ------------------------------------------------------------ running the grid
+def _progress(done: int, total: int, started: float, label: str, stream) -> None:
+    elapsed = time.perf_counter() - started
+    rate = done / elapsed * 60.0 if elapsed > 0 else 0.0
+    stream.write(f"[{done}/{total}] {elapsed:6.1f} s, {rate:5.1f} cases/min: {label}\n")
+    stream.flush()
+
+
+def _executor_map(specs: list[dict[str, Any]], workers: int) -> Iterator[tuple[int, dict[str, Any]]]:
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = {pool.submit(run_case, spec): i for i, spec in enumerate(specs)}
+        for future in as_completed(futures):
+            yield futures[future], future.result()
+
+
+def _dask_map(specs: list[dict[str, Any]], scheduler: str) -> Iterator[tuple[int, dict[str, Any]]]:
+    from distributed import Client
+    from distributed import as_completed as dask_completed
+
+    with Client(scheduler) as client:
+        futures = client.map(run_case, specs, pure=False)
+        index = {f.key: i for i, f in enumerate(futures)}
+        for future in dask_completed(futures):
+            yield index[future.key], future.result()
+
+
+def run_grid(grid: Grid, outdir: Path, workers: int | None = None, scheduler: str | None = None,
+             stream=sys.stderr) -> list[dict[str, Any]]:
+    """Run (or load from cache) every case; returns the results in grid order."""
+    cache = outdir / "cache"
+    cache.mkdir(parents=True, exist_ok=True)
+    specs = [case_spec(grid, c) for c in grid.cases]
+    keys = [case_key(s) for s in specs]
+    results: dict[int, dict[str, Any]] = {}
+    for i, key in enumerate(keys):
+        path = cache / f"{key}.json"
+        if path.is_file():
+            results[i] = json.loads(path.read_text())
+    todo = [i for i in range(len(specs)) if i not in results]
+    started, total = time.perf_counter(), len(specs)
+    stream.write(f"{total} cases: {total - len(todo)} cached, {len(todo)} to run"
+                 f"{' on ' + scheduler if scheduler else f' on {workers or os.cpu_count()} local workers'}\n")
+    runner: Callable[[list[dict[str, Any]]], Iterable[tuple[int, dict[str, Any]]]]
+    runner = (lambda s: _dask_map(s, scheduler)) if scheduler else (lambda s: _executor_map(s, workers))
+    for done, (j, result) in enumerate(runner([specs[i] for i in todo]), start=1):
+        i = todo[j]
+        temporary = cache / f"{keys[i]}.partial"
+        temporary.write_text(json.dumps(result))
+        temporary.replace(cache / f"{keys[i]}.json")  # atomic: an interrupted write never looks cached
+        results[i] = result
+        _progress(done, len(todo), started, describe(grid.cases[i]), stream)
+    return [results[i] for i in range(total)]
+
+
+# ------------------------------------------------------------ outputs
+CSV_FIXED = ("family", "magnet_type", "wavelength", "amplitude", "direction", "speed_kmh")
+
+
+def table(grid: Grid, results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per case: parameters, the chosen statistic of each DN and the CDN."""
+    rows = []
+    for case, result in zip(grid.cases, results, strict=True):
+        row: dict[str, Any] = {k: case.get(k, grid.base.get(k, "")) for k in CSV_FIXED}
+        row["direction"] = case.get("direction", "vertical")
+        row.update({k: json.dumps(v) if isinstance(v, dict) else v for k, v in case.items() if k not in row})
+        if result["windows"]:
+            for statistic, values in case_statistics(result, grid.settle).items():
+                row.update({column(k, statistic): v for k, v in values.items()})
+        row.update(windows=len(result["windows"]), event="; ".join(result["events"]), wall_s=result["wall_s"])
+        rows.append(row)
+    return rows
+
+
+def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    with path.open("w", newline="") as handle:
+        writer = csv.DictWriter(handle, columns, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _roles(results: list[dict[str, Any]]) -> dict[str, str]:
+    """Channel role -> channel name (from any finished case)."""
+    roles = next((r["roles"] for r in results if r.get("roles")), {})
+    return {role: name for name, role in roles.items()}
+
+
+def plot(grid: Grid, rows: list[dict[str, Any]], results: list[dict[str, Any]], outdir: Path) -> list[Path]:
+    """Per statistic: DN panels and CDN against each varied track parameter, one line per magnet type."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    roles = _roles(results)
+    written = []
+    for statistic, x in itertools.product(grid.statistics, ("wavelength", "amplitude")):
+        family = [r for r in rows if _varies(grid, r["family"], x)]
+        if not family:
+            continue
+        panels = [(column(roles[role], statistic), title) for role, title in DN_PANELS if role in roles]
+        fig, axes = plt.subplots(1, len(panels), figsize=(4.2 * len(panels), 3.6), squeeze=False)
+        for ax, (name, title) in zip(axes[0], panels, strict=True):
+            _lines(ax, family, x, name, f"DN, {title} ({statistic})")
+        written.append(_save(fig, outdir / f"dn_vs_{x}_{statistic}.png"))
+        fig, ax = plt.subplots(figsize=(5.0, 3.6))
+        _lines(ax, family, x, column(CDN_SOURCE, statistic), f"CDN ({statistic} window{'s' * (statistic == 'mean')})")
+        for level, style in ((0.1, ":"), (0.2, "--")):
+            ax.axhline(level, color="grey", linestyle=style, linewidth=0.8)
+        written.append(_save(fig, outdir / f"cdn_vs_{x}_{statistic}.png"))
+    return written
+
+
+def _varies(grid: Grid, family: str, key: str) -> bool:
+    values = {c.get(key) for c in grid.cases if c["family"] == family}
+    return len(values) > 1
+
+
+def _lines(ax, rows: list[dict[str, Any]], x: str, column: str, title: str) -> None:
+    scale, unit = (1e3, "mm") if x == "amplitude" else (1.0, "m")
+    for magnet_type in dict.fromkeys(r["magnet_type"] for r in rows):
+        part = sorted((r for r in rows if r["magnet_type"] == magnet_type), key=lambda r: r[x])
+        ax.plot([r[x] * scale for r in part], [r.get(column, math.nan) for r in part], "o-",
+                label=magnet_type.upper().replace("_", "+"), markersize=3)
+    ax.set_xlabel(f"{x} ({unit})")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    return path
+
+
+# ------------------------------------------------------------ command line
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="ros2 run maglev_monitor sweep", description=__doc__.split("\n\n")[0])
+    parser.add_argument("grid", help="grid YAML path or packaged grid name (e.g. hs77_harmonic)")
+    parser.add_argument("-o", "--output", required=True, type=Path, help="output folder (CSV, PNG, cache/)")
+    parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
+    parser.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``ros2 run maglev_monitor sweep``."""
+    args = build_parser().parse_args(argv)
+    try:
+        grid = load_grid(args.grid)
+    except SweepError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    args.output.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    results = run_grid(grid, args.output, args.workers, args.scheduler)
+    rows = table(grid, results)
+    write_csv(rows, args.output / "results.csv")
+    figures = plot(grid, rows, results, args.output)
+    wall = time.perf_counter() - started
+    print(f"{len(rows)} cases in {wall:.1f} s -> {args.output / 'results.csv'}; figures: "
+          + ", ".join(p.name for p in figures))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

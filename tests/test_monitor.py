@@ -1,0 +1,180 @@
+"""System tests of the monitor node over DDS: fed by the live simulator network.
+
+The hs77 runs at 600 km/h with 4 s windows every 1 s, so a 5 s run gives two
+updates: the first window holds the vehicle's run-in onto the irregular
+track (the irregularity fades in over 0.5 s), the second its steady forced
+response.  Over a long-wavelength (80 m, 2.1 Hz), large-amplitude (5 mm)
+harmonic, the run-in mixes the forced response with the free vibration of
+the bogies and magnets inside one intrinsic mode, which the DN reads as
+strong intra-wave modulation (CDN about 0.24: CRITICAL); over a
+short-wavelength (20 m, 8.3 Hz), 1 mm harmonic the two are separated and the
+CDN stays near 0.01 (NORMAL).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+import yaml
+from rosproc import RosProcess, wait_until
+
+from maglev_common import topics
+from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
+from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus, ControlPoint, DnArray, VehicleLayout
+
+try:  # the test helper's node class (renamed so that pytest does not collect it)
+    from rosnode import RosTestNode
+except ImportError:
+    from rosnode import TestNode as RosTestNode
+
+pytestmark = pytest.mark.system
+
+WINDOW, HOP, DURATION = 4.0, 1.0, 5.5
+NORMAL, WARNING, CRITICAL = CdnStatus.LEVEL_NORMAL, CdnStatus.LEVEL_WARNING, CdnStatus.LEVEL_CRITICAL
+
+
+def harmonic_scenario(folder: Path, wavelength: float, amplitude: float) -> Path:
+    path = folder / f"hs77_{wavelength:g}m_{amplitude * 1e3:g}mm.yaml"
+    path.write_text(yaml.safe_dump({
+        "vehicle": "hs77", "magnet_type": "ems", "speed_kmh": 600.0, "duration": DURATION,
+        "track": {"components": [{"type": "harmonic", "direction": "vertical", "wavelength": wavelength,
+                                  "amplitude": amplitude}]}}))
+    return path
+
+
+def monitor_command(*params: str) -> list[str]:
+    args = ["-p", f"window:={WINDOW}", "-p", f"hop:={HOP}"]
+    for param in params:
+        args += ["-p", param]
+    return ["ros2", "run", "maglev_monitor", "monitor", "--ros-args", *args]
+
+
+@dataclass
+class Run:
+    monitor: RosProcess
+    statuses: list[CdnStatus]
+    alarms: list[CdnAlarm]
+
+
+def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Path) -> Run:
+    """PID containers, monitor, then the lockstep simulator to its end; the monitor's output."""
+    def start(*command: str) -> RosProcess:
+        processes.append(RosProcess(command))
+        return processes[-1]
+
+    for k in range(2):
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
+    monitor = start(*monitor_command())
+    monitor.wait_for_line("monitor ready")
+    status = listener.listen(CdnStatus, topics.CDN_STATUS, MONITORING)
+    dn = listener.listen(DnArray, topics.DN, MONITORING)
+    alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+    simulator = start("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",
+                      "-p", f"duration:={DURATION}")
+    assert simulator.wait(timeout=90) == 0, simulator.output
+    wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2, timeout=30,
+               message="two CDN status and DN messages")
+    statuses, arrays = status.snapshot(), dn.snapshot()
+    stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in statuses]
+    assert [b - a for a, b in zip(stamps, stamps[1:], strict=False)] == [10**9] * (len(stamps) - 1)  # one hop apart
+    assert [a.header.stamp for a in arrays] == [s.header.stamp for s in statuses]  # both end at the window end
+    assert [c.name for c in arrays[0].channels][:3] == ["carbody_vertical_accel", "bogie_vertical_accel",
+                                                       "suspension_magnet_vertical_accel"]
+    return Run(monitor, statuses, alarms.snapshot())
+
+
+def stop(processes: list[RosProcess]) -> None:
+    for process in reversed(processes):
+        process.stop()
+    processes.clear()
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
+    """A gentle run (20 m, 1 mm), stopped; then a strong one (80 m, 5 mm), whose monitor stays up."""
+    folder = tmp_path_factory.mktemp("scenarios")
+    processes: list[RosProcess] = []
+    listener = RosTestNode("monitor_test")
+    try:
+        gentle = run_network(processes, listener, harmonic_scenario(folder, 20.0, 0.001))
+        stop(processes)
+        strong = run_network(processes, listener, harmonic_scenario(folder, 80.0, 0.005))
+        yield {"gentle": gentle, "strong": strong}
+    finally:
+        listener.close()
+        stop(processes)
+
+
+def highest(statuses: list[CdnStatus]) -> int:
+    return max(max([s.level, *s.component_levels]) for s in statuses)
+
+
+def test_long_large_harmonic_raises_higher_level_than_short_small(runs: dict[str, Run]) -> None:
+    gentle, strong = runs["gentle"].statuses, runs["strong"].statuses
+    assert highest(gentle) == NORMAL and max(s.cdn for s in gentle) < 0.05, [s.cdn for s in gentle]
+    assert highest(strong) == CRITICAL, [s.cdn for s in strong]
+    assert strong[0].cdn > 2 * max(s.cdn for s in gentle)
+
+
+def test_strong_run_is_critical_then_recovers_with_operator_text(runs: dict[str, Run]) -> None:
+    strong = runs["strong"]
+    first, last = strong.statuses[0], strong.statuses[-1]
+    assert first.valid and first.cdn > 0.2 and first.level == CRITICAL
+    assert last.valid and last.cdn < 0.09 and last.level == NORMAL  # below the hysteresis band
+    cdn_events = [a for a in strong.alarms if a.source == "cdn" and a.level != a.previous_level]
+    assert [(a.previous_level, a.level) for a in cdn_events] == [(NORMAL, CRITICAL), (CRITICAL, NORMAL)]
+    assert cdn_events[0].threshold == pytest.approx(0.2) and cdn_events[1].threshold == pytest.approx(0.09)
+    assert "vibration may be unstable" in cdn_events[0].text and cdn_events[0].components_over_threshold
+    strong.monitor.wait_for_line(r"\[ERROR\].*CDN rose to CRITICAL: CDN 0\.\d+ > 0\.2: vibration may be unstable")
+    strong.monitor.wait_for_line(r"\[INFO\].*CDN fell to NORMAL: .*vibration nearly linear")
+
+
+def test_late_subscriber_gets_current_levels_at_once(runs: dict[str, Run]) -> None:
+    final = runs["strong"].statuses[-1]
+    late = RosTestNode("late_subscriber")
+    try:
+        inbox = late.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+        inbox.wait_for(lambda a: a.source == "cdn" and a.previous_level == CRITICAL, timeout=10)
+        current = {alarm.source: alarm.level for alarm in inbox.snapshot()}  # the latest per source wins
+        assert current["cdn"] == final.level == NORMAL
+        expected = dict(zip(final.component_names, final.component_levels, strict=True))
+        assert {name: current[name] for name in final.component_names} == expected
+    finally:
+        late.close()
+
+
+@pytest.fixture
+def listener() -> Iterator[RosTestNode]:
+    node = RosTestNode("monitor_test_publisher")
+    yield node
+    node.close()
+
+
+def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, tmp_path: Path) -> None:
+    config = yaml.safe_load((Path(__file__).parents[1] / "src" / "maglev_monitor" / "maglev_monitor" / "config"
+                             / "hs77.yaml").read_text())
+    config["channels"][1]["source"]["body"] = "bogie9"
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(config))
+    monitor = start(*monitor_command(f"config:={path}"))
+    monitor.wait_for_line("monitor ready")
+    layout = listener.node.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
+    layout.publish(VehicleLayout(vehicle="hs77", control_period=0.001, control_points=[
+        ControlPoint(id=0, name="cp00_smag1L_front", kind=ControlPoint.KIND_LEVITATION, body="smag1L")]))
+    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
+    message = BodyAccelerations(step=0, body_names=["carbody", "bogie1"], body_kinds=["carbody", "bogie"],
+                                vertical=[0.0, 0.0], lateral=[0.0, 0.0])
+    wait_until(lambda: bodies.get_subscription_count() > 0, timeout=20, message="monitor subscribed")
+    bodies.publish(message)
+    assert monitor.wait(timeout=30) == 2
+    assert "channel 'bogie_vertical_accel' (body_accelerations vertical of body 'bogie9'): no body 'bogie9'" \
+        in monitor.output
+
+
+def test_window_longer_than_allowed_is_a_startup_error(start) -> None:
+    monitor = start(*monitor_command("vehicle:=hs77", "hop:=6.0"))
+    assert monitor.wait(timeout=30) == 2
+    assert "monitor configuration: parameters: hop_s: 6.0 exceeds window_s 4.0" in monitor.output
