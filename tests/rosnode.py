@@ -43,7 +43,7 @@ class Inbox:
         raise AssertionError(f"no matching message within {timeout} s ({len(self.snapshot())} received)")
 
 
-class TestNode:
+class RosTestNode:
     """One rclpy context and node for a test, spinning until closed."""
 
     def __init__(self, name: str = "system_test") -> None:
@@ -58,8 +58,9 @@ class TestNode:
     def _spin(self) -> None:
         try:
             self.executor.spin()
-        except Exception:  # noqa: BLE001 - the context was shut down under us
-            pass
+        except Exception as error:  # noqa: BLE001 - report, the test will fail on missing data
+            if self.context.ok():
+                print(f"test node executor stopped: {error!r}")
 
     def listen(self, message_type: type, topic: str, qos: QoSProfile) -> Inbox:
         inbox = Inbox()

@@ -107,7 +107,7 @@ def test_topic_info_and_hz_have_ros2cli_layout(start) -> None:
     assert "Endpoint type: PUBLISHER" in verbose and "Reliability: RELIABLE" in verbose
     hz = start("ros2", "topic", "hz", "/beat/heartbeat")
     rate = float(hz.wait_for_line(r"average rate: ([\d.]+)").group(1))
-    assert 40.0 < rate < 60.0
+    assert 30.0 < rate < 70.0  # a 50 Hz timer, measured on a loaded 2-core machine
     code, listing = run_to_end("ros2", "topic", "list", "-t")
     assert "/beat/heartbeat [std_msgs/msg/String]" in listing.splitlines()
 

@@ -40,6 +40,7 @@ from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Point
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
@@ -68,6 +69,7 @@ KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KI
 SIDES = {"left": ControlPoint.SIDE_LEFT, "right": ControlPoint.SIDE_RIGHT}
 BODY_KINDS = {"carbody": "carbody", "bogie": "bogie", "frame": "frame", "smag": "suspension_magnet",
               "gmag": "guide_magnet", "mod": "module"}
+FINAL_DELIVERY_TIMEOUT = 2.0  # s to let subscribers acknowledge the final events and diagnostics
 WATCHDOG_PERIOD = 0.02  # s, how often lockstep waits are checked
 _FRAME_SERIES = ("gap", "gap_rate", "accel", "current", "force", "force_lateral", "body_accel_z", "body_accel_y")
 
@@ -355,7 +357,9 @@ class SimulatorNode(Node):
                                      values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
 
     def close(self) -> None:
-        """Write the recorded series if asked (on any ending, signals included)."""
+        """Deliver the final reports, write the recorded series if asked (on any ending)."""
+        for publisher in (self.event_publisher, self.diagnostics_publisher):
+            publisher.wait_for_all_acked(Duration(seconds=FINAL_DELIVERY_TIMEOUT))
         path = str(self.get_parameter("record_path").value)
         if path and self.history:
             write_history(Path(path), self.history)

@@ -111,4 +111,6 @@ def to_plain(value: Any) -> Any:
         return [to_plain(item) for item in value]
     if hasattr(value, "item"):
         return value.item()
+    if isinstance(value, bytes) and len(value) == 1:
+        return value[0]  # a ROS byte/uint8 field: print the number, not YAML binary
     return value

@@ -1,0 +1,248 @@
+"""System tests of the node network: simulator and PID nodes in separate processes over DDS."""
+
+from __future__ import annotations
+
+import re
+import signal
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from ament_index_python.packages import get_package_prefix
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
+from rosgraph_msgs.msg import Clock
+from rosnode import RosTestNode
+from rosproc import RosProcess, pid_alive, wait_until
+
+from maglev_common import topics
+from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, MONITORING
+from maglev_control.gains import make_controllers
+from maglev_msgs.msg import ControlVoltageBatch, SensorFrame, SimulationEvent
+from maglev_sim.runner import run
+from maglev_sim.scenario import load_scenario
+from maglev_sim.simulation import Simulation
+
+pytestmark = pytest.mark.system
+
+LS20 = "ls20_german_high_80kmh"
+HS77 = "hs77_harmonic_600kmh"
+COMPARED = ("gap", "current", "accel", "voltage", "body_accel_z", "body_accel_y")
+
+
+def executable(package: str, name: str) -> str:
+    """The node executable itself (not the ros2 front), so its PID is the node's."""
+    return str(Path(get_package_prefix(package)) / "lib" / package / name)
+
+
+def simulator_command(scenario: str, duration: float, *params: str) -> list[str]:
+    args = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]
+    for param in params:
+        args += ["-p", param]
+    return ["ros2", "run", "maglev_sim", "simulator", "--ros-args", *args]
+
+
+def containers(start, count: int, *extra: str) -> list[RosProcess]:
+    return [
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args",
+              "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{count}", *extra)
+        for k in range(count)
+    ]
+
+
+def reference(scenario: str, duration: float):
+    return run(load_scenario(scenario).with_duration(duration), mode="stepwise")
+
+
+def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def matched(ros: RosTestNode, topic: str) -> None:
+    """Wait until the test node has discovered a publisher of ``topic``.
+
+    The simulator holds step 0 until its controllers answer, so starting it
+    first and the controllers after this guarantees the test sees the run
+    from its first message.
+    """
+    wait_until(lambda: ros.node.count_publishers(topic) > 0, timeout=30.0, message=f"a publisher of {topic}")
+
+
+@pytest.fixture
+def ros():
+    node = RosTestNode()
+    yield node
+    node.close()
+
+
+@pytest.mark.parametrize("scenario, duration, container_count", [(LS20, 1.0, 1), (HS77, 0.5, 2)])
+def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario: str, duration: float,
+                                                 container_count: int) -> None:
+    containers(start, container_count)
+    record = tmp_path / "distributed.npz"
+    simulator = start(*simulator_command(scenario, duration, f"record_path:={record}"))
+    assert simulator.wait(timeout=180) == 0, simulator.output
+    distributed = np.load(record)
+    expected = reference(scenario, duration)
+    steps = int(round(duration / 1e-3))
+    assert len(distributed["time"]) == steps
+    for key in COMPARED:
+        assert relative_difference(distributed[key], expected.series[key][:steps]) <= 1e-9, key
+
+
+def set_gain(ros: RosTestNode, node_name: str, name: str, value: float):
+    """Set one double parameter through the node's parameter service; the service's result."""
+    client = ros.node.create_client(SetParameters, f"{node_name}/set_parameters")
+    assert client.wait_for_service(timeout_sec=20.0)
+    future = client.call_async(SetParameters.Request(parameters=[Parameter(
+        name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))]))
+    wait_until(future.done, timeout=20.0, message="set_parameters answer")
+    return future.result().results[0]
+
+
+def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode, tmp_path: Path) -> None:
+    duration, changed_kp = 3.0, 30_000.0
+    layout = Simulation(load_scenario(LS20).model, load_scenario(LS20).with_duration(0.01)).layout
+    target = layout[5]
+    others = ",".join(p.name for p in layout if p.id != target.id)
+    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+    start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
+          "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
+    clock = ros.listen(Clock, topics.CLOCK, MONITORING)
+    record = tmp_path / "run.npz"
+    simulator = start(*simulator_command(LS20, duration, f"record_path:={record}"))
+    clock.wait_for(lambda m: m.clock.sec >= 1, timeout=60)
+    node_name = f"{topics.CONTROL_NAMESPACE}/{target.name}"
+    refused = set_gain(ros, node_name, "kp", -5.0)
+    assert not refused.successful and "kp must be >= 0" in refused.reason
+    assert set_gain(ros, node_name, "kp", changed_kp).successful
+    assert simulator.wait(timeout=120) == 0, simulator.output
+
+    recorded = np.load(record)
+    expected = reference(LS20, duration).series
+    steps = len(recorded["time"])
+    differs = np.flatnonzero(recorded["voltage"][:, target.id] != expected["voltage"][:steps, target.id])
+    assert differs.size, "the gain change never showed in the voltages"
+    first = int(differs[0])
+    assert first >= 1000  # not before the request (sent after 1 s of simulated time)
+    assert np.array_equal(recorded["gap"][: first + 1], expected["gap"][: first + 1])  # same frames up to it
+    others_mask = np.arange(len(layout)) != target.id
+    assert np.array_equal(recorded["voltage"][first, others_mask], expected["voltage"][first, others_mask])
+    # The changed node's answer at that step is the cascade law with the new kp, same integral.
+    controller = make_controllers(layout, load_scenario(LS20).gains)[target.id]
+
+    def inputs(step: int) -> tuple[float, ...]:
+        return tuple(float(recorded[k][step, target.id]) for k in ("gap", "gap_rate", "accel", "current"))
+
+    for step in range(first):
+        controller.update(*inputs(step))
+    controller.set_params(controller.params.with_gains(kp=changed_kp))
+    assert controller.update(*inputs(first)) == recorded["voltage"][first, target.id]
+
+
+def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, ros: RosTestNode) -> None:
+    timeout = 0.5
+    survivors = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
+                            "-r", "__node:=pid_container_0", "-p", "partition:=0/2"])
+    victim = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
+                         "-r", "__node:=pid_container_1", "-p", "partition:=1/2"])
+    events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
+    diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+    clock = ros.listen(Clock, topics.CLOCK, MONITORING)
+    replacement = None
+    try:
+        simulator = start(*simulator_command(LS20, 6.0, f"controller_timeout:={timeout}"))
+        matched(ros, topics.EVENTS)
+        clock.wait_for(lambda m: m.clock.sec >= 1, timeout=60)
+        victim.popen.send_signal(signal.SIGKILL)
+        victim.wait(timeout=10)
+        faults = {}
+        for point in range(10, 20):
+            faults[point] = events.wait_for(
+                lambda e, p=point: e.kind == SimulationEvent.CONTROLLER_TIMEOUT and e.control_point_id == p, timeout=20)
+        assert all(f"cp{p:02d}_" in faults[p].text for p in faults)
+        waited = [float(f.text.split("did not answer for ")[1].split(" s")[0]) for f in faults.values()]
+        assert max(waited) < timeout + 0.5
+        error = diagnostics.wait_for(
+            lambda d: any(s.level == s.ERROR and "cp10_mod3R_front" in s.message for s in d.status), timeout=20)
+        assert error
+        assert survivors.popen.poll() is None and simulator.popen.poll() is None
+
+        replacement = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
+                                  "-r", "__node:=pid_container_1", "-p", "partition:=1/2"])
+        for point in range(10, 20):
+            events.wait_for(lambda e, p=point: e.kind == SimulationEvent.CONTROLLER_REJOINED
+                            and e.control_point_id == p, timeout=30)
+        assert simulator.wait(timeout=120) == 0
+        finished = events.wait_for(lambda e: e.kind == SimulationEvent.RUN_FINISHED, timeout=10)
+        assert "duration reached" in finished.text
+        assert survivors.popen.poll() is None
+    finally:
+        for process in (survivors, victim, replacement):
+            if process is not None:
+                process.stop()
+
+
+def test_bad_voltages_are_rejected_and_counted_never_integrated(start, ros: RosTestNode, tmp_path: Path) -> None:
+    """A rogue publisher answers every frame with NaN and an unknown control point."""
+    rogue = RosTestNode("rogue_controller")  # its own executor, so the listener below is never starved
+    injector = rogue.node.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP)
+
+    def inject(frame: SensorFrame) -> None:
+        injector.publish(ControlVoltageBatch(header=frame.header, step=frame.step, control_point_ids=[0, 999],
+                                             voltage=[float("nan"), 1.0], current_reference=[0.0, 0.0]))
+
+    rogue.node.create_subscription(SensorFrame, topics.SENSORS, inject, CONTROL_LOOP)
+    diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+    try:
+        record = tmp_path / "run.npz"
+        simulator = start(*simulator_command(LS20, 2.0, f"record_path:={record}"))
+        matched(ros, topics.DIAGNOSTICS)
+        wait_until(lambda: rogue.node.count_publishers(topics.SENSORS) > 0, timeout=30.0, message="frames")
+        containers(start, 1)
+        assert simulator.wait(timeout=120) == 0
+    finally:
+        rogue.close()
+    expected = reference(LS20, 2.0).series
+    recorded = np.load(record)
+    for key in COMPARED:
+        assert relative_difference(recorded[key], expected[key][: len(recorded["time"])]) <= 1e-9, key
+
+    def counters(message: DiagnosticArray) -> dict[str, str]:
+        return {v.key: v.value for v in message.status[0].values}
+
+    diagnostics.wait_for(lambda d: int(counters(d)["rejected_nan"]) > 0 and int(counters(d)["rejected_unknown"]) > 0
+                         and d.status[0].level == d.status[0].WARN, timeout=20)
+
+
+def test_contact_is_reported_and_ends_the_run_cleanly(start, ros: RosTestNode, tmp_path: Path) -> None:
+    weak = tmp_path / "weak_gains.yaml"
+    weak.write_text(textwrap.dedent("""\
+        /**:
+          ros__parameters:
+            kp: 500.0
+        """))
+    events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
+    simulator = start(*simulator_command(LS20, 10.0))
+    matched(ros, topics.EVENTS)
+    containers(start, 1, "--params-file", str(weak))
+    assert simulator.wait(timeout=120) == 0
+    ended = events.wait_for(lambda e: e.kind == SimulationEvent.CONTACT, timeout=10)
+    assert "contact" in ended.text or "levitation_lost" in ended.text
+    assert "ended by" in simulator.output
+
+
+def test_ctrl_c_on_launch_stops_every_node(start) -> None:
+    launch = start("ros2", "launch", "maglev_bringup", "network.launch.yaml", f"scenario:={LS20}", "duration:=60.0")
+    launch.wait_for_line(r"\[maglev\.simulator\]: .*lockstep")
+    pids = [int(m) for m in _started_pids(launch)]
+    assert len(pids) == 3
+    assert launch.stop(signal.SIGINT) == 0
+    assert not [pid for pid in pids if pid_alive(pid)]
+    assert launch.output.count("process has finished cleanly") == 3
+
+
+def _started_pids(launch: RosProcess) -> list[str]:
+    return re.findall(r"process started with pid \[(\d+)\]", launch.output)
