@@ -53,11 +53,11 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 import yaml
@@ -69,6 +69,7 @@ from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, 
 CACHE_VERSION = 1  # bump when a change alters case results
 TRACK_KEYS = ("wavelength", "amplitude", "direction")
 STATISTICS = ("first", "mean", "last")
+MAGNET_LABELS = {"ems": "EMS", "ems_pm": "EMS+PM", "ems_sc": "EMS+SM"}  # SM: superconducting magnet
 #: Figure panels: (channel role, title); the CDN gets its own figure.
 DN_PANELS = (("vertical_carbody", "carbody vertical"), ("vertical_bogie", "bogie vertical"),
              ("vertical_suspension_magnet", "suspension magnet vertical"))
@@ -188,8 +189,14 @@ def monitor_config(monitor: dict[str, Any]) -> MonitorConfig:
 
 
 def case_key(spec: dict[str, Any]) -> str:
-    """Cache key: hash of everything that determines the case's result."""
-    text = json.dumps({"version": CACHE_VERSION, **spec}, sort_keys=True, default=str)
+    """Cache key: hash of what determines the case's result (the simulated scenario and the monitor).
+
+    The family name, grid file and ``settle`` are left out: the same case in
+    two families or two grid files is one simulation, and the cache keeps
+    every window so the statistics are recomputed from it.
+    """
+    hashed = {k: spec[k] for k in ("scenario", "monitor", "monitor_config")}
+    text = json.dumps({"version": CACHE_VERSION, **hashed}, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
@@ -265,7 +272,7 @@ def column(quantity: str, statistic: str) -> str:
 
 
 # ------------------------------------------------------------ running the grid
-def _progress(done: int, total: int, started: float, label: str, stream) -> None:
+def _progress(done: int, total: int, started: float, label: str, stream: TextIO) -> None:
     elapsed = time.perf_counter() - started
     rate = done / elapsed * 60.0 if elapsed > 0 else 0.0
     stream.write(f"[{done}/{total}] {elapsed:6.1f} s, {rate:5.1f} cases/min: {label}\n")
@@ -291,31 +298,29 @@ def _dask_map(specs: list[dict[str, Any]], scheduler: str) -> Iterator[tuple[int
 
 
 def run_grid(grid: Grid, outdir: Path, workers: int | None = None, scheduler: str | None = None,
-             stream=sys.stderr) -> list[dict[str, Any]]:
-    """Run (or load from cache) every case; returns the results in grid order."""
+             stream: TextIO | None = None) -> list[dict[str, Any]]:
+    """Run (or load from cache) every distinct case; returns the results in grid order (progress on stream)."""
+    stream = stream or sys.stderr
     cache = outdir / "cache"
     cache.mkdir(parents=True, exist_ok=True)
-    specs = [case_spec(grid, c) for c in grid.cases]
-    keys = [case_key(s) for s in specs]
-    results: dict[int, dict[str, Any]] = {}
-    for i, key in enumerate(keys):
-        path = cache / f"{key}.json"
-        if path.is_file():
-            results[i] = json.loads(path.read_text())
-    todo = [i for i in range(len(specs)) if i not in results]
-    started, total = time.perf_counter(), len(specs)
-    stream.write(f"{total} cases: {total - len(todo)} cached, {len(todo)} to run"
-                 f"{' on ' + scheduler if scheduler else f' on {workers or os.cpu_count()} local workers'}\n")
-    runner: Callable[[list[dict[str, Any]]], Iterable[tuple[int, dict[str, Any]]]]
-    runner = (lambda s: _dask_map(s, scheduler)) if scheduler else (lambda s: _executor_map(s, workers))
-    for done, (j, result) in enumerate(runner([specs[i] for i in todo]), start=1):
-        i = todo[j]
-        temporary = cache / f"{keys[i]}.partial"
+    specs = {case_key(spec): spec for spec in (case_spec(grid, c) for c in grid.cases)}
+    keys = [case_key(case_spec(grid, c)) for c in grid.cases]
+    results = {k: json.loads((cache / f"{k}.json").read_text()) for k in specs if (cache / f"{k}.json").is_file()}
+    todo = [k for k in specs if k not in results]
+    where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local worker processes"
+    stream.write(f"{len(grid.cases)} cases ({len(specs)} distinct): {len(results)} cached, "
+                 f"{len(todo)} to run on {where}\n")
+    started = time.perf_counter()
+    pending = [specs[k] for k in todo]
+    mapped = _dask_map(pending, scheduler) if scheduler else _executor_map(pending, workers)
+    for done, (j, result) in enumerate(mapped, start=1):
+        key = todo[j]
+        temporary = cache / f"{key}.partial"
         temporary.write_text(json.dumps(result))
-        temporary.replace(cache / f"{keys[i]}.json")  # atomic: an interrupted write never looks cached
-        results[i] = result
-        _progress(done, len(todo), started, describe(grid.cases[i]), stream)
-    return [results[i] for i in range(total)]
+        temporary.replace(cache / f"{key}.json")  # atomic: an interrupted write never looks cached
+        results[key] = result
+        _progress(done, len(todo), started, describe(specs[key]["case"]), stream)
+    return [results[k] for k in keys]
 
 
 # ------------------------------------------------------------ outputs
@@ -387,7 +392,7 @@ def _lines(ax, rows: list[dict[str, Any]], x: str, column: str, title: str) -> N
     for magnet_type in dict.fromkeys(r["magnet_type"] for r in rows):
         part = sorted((r for r in rows if r["magnet_type"] == magnet_type), key=lambda r: r[x])
         ax.plot([r[x] * scale for r in part], [r.get(column, math.nan) for r in part], "o-",
-                label=magnet_type.upper().replace("_", "+"), markersize=3)
+                label=MAGNET_LABELS.get(magnet_type, magnet_type), markersize=3)
     ax.set_xlabel(f"{x} ({unit})")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)

@@ -1,0 +1,128 @@
+"""The DN / CDN sweep: trends on a small hs77 grid, outputs, cache and resume, Dask, the ros2 command.
+
+A small grid keeps this affordable (four 8 s cases, 4 s windows every 2 s):
+at 600 km/h over a 1 mm vertical harmonic the run-in window's CDN rises
+from a short wavelength (20 m) to a long one (80 m), and at 32 m the settled
+CDN rises with the amplitude (1 -> 5 mm).  The full paper grid is
+``ros2 run maglev_monitor sweep hs77_harmonic -o <outdir>``.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+
+import pytest
+import yaml
+from rosproc import RosProcess, pid_alive, wait_until
+
+from maglev_monitor.sweep import SweepError, load_grid, main, parse_grid, run_grid, table
+
+GRID = {
+    "base": {"vehicle": "hs77", "speed_kmh": 600.0, "duration": 8.0},
+    "monitor": {"config": "hs77", "window": 4.0, "hop": 2.0},
+    "settle": 2.0,
+    "statistics": ["first", "mean"],
+    "families": [
+        {"name": "wavelength", "vary": {"wavelength": [20.0, 80.0]}, "fixed": {"amplitude": 0.001,
+                                                                               "magnet_type": "ems"}},
+        {"name": "amplitude", "vary": {"amplitude": [0.001, 0.005]}, "fixed": {"wavelength": 32.0,
+                                                                               "magnet_type": "ems_pm"}},
+    ],
+}
+FIGURES = [f"{kind}_vs_{x}_{stat}.png" for stat in ("first", "mean") for x in ("wavelength", "amplitude")
+           for kind in ("dn", "cdn")]
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open() as handle:
+        return list(csv.DictReader(handle))
+
+
+def sweep(grid: Path, out: Path, *extra: str, capsys) -> str:
+    assert main([str(grid), "-o", str(out), "--workers", "2", *extra]) == 0
+    return capsys.readouterr().err
+
+
+@pytest.fixture
+def grid_file(tmp_path: Path) -> Path:
+    path = tmp_path / "grid.yaml"
+    path.write_text(yaml.safe_dump(GRID))
+    return path
+
+
+def test_small_grid_trends_outputs_cache_and_resume(grid_file: Path, tmp_path: Path, capsys) -> None:
+    out = tmp_path / "out"
+    log = sweep(grid_file, out, capsys=capsys)
+    assert "4 cases (4 distinct): 0 cached, 4 to run" in log and "[4/4]" in log
+    rows = read_csv(out / "results.csv")
+    by = {(r["family"], float(r["wavelength"]), float(r["amplitude"])): r for r in rows}
+    short, long = by[("wavelength", 20.0, 0.001)], by[("wavelength", 80.0, 0.001)]
+    assert float(short["cdn_first"]) < 0.1 < float(long["cdn_first"])  # run-in CDN rises with wavelength
+    small, large = by[("amplitude", 32.0, 0.001)], by[("amplitude", 32.0, 0.005)]
+    assert float(large["cdn_mean"]) > 2 * float(small["cdn_mean"])  # settled CDN rises with amplitude
+    assert all(r["windows"] == "3" and r["event"] == "" for r in rows)
+    for name in FIGURES:
+        assert (out / name).stat().st_size > 10_000, name
+    cache = sorted((out / "cache").glob("*.json"))
+    assert len(cache) == 4
+
+    cache[0].unlink()  # an interrupted sweep: one case missing
+    (out / "cache" / "junk.partial").write_text("{")  # a write cut short is not a result
+    log = sweep(grid_file, out, capsys=capsys)
+    assert "3 cached, 1 to run" in log and "[1/1]" in log
+    again = read_csv(out / "results.csv")
+    assert [dict(r, wall_s="") for r in again] == [dict(r, wall_s="") for r in rows]  # same figures
+    assert "4 cached, 0 to run" in sweep(grid_file, out, capsys=capsys)
+
+
+def test_dask_local_cluster_gives_the_local_results(tmp_path: Path) -> None:
+    distributed = pytest.importorskip("distributed")
+    grid = parse_grid({**GRID, "families": GRID["families"][:1]}, "grid.yaml")
+    local = table(grid, run_grid(grid, tmp_path / "local", workers=2, stream=io.StringIO()))
+    with distributed.LocalCluster(processes=True, n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            pids = list(client.run(os.getpid).values())
+        log = io.StringIO()
+        remote = table(grid, run_grid(grid, tmp_path / "dask", scheduler=cluster.scheduler_address, stream=log))
+    assert len(pids) == 2
+    wait_until(lambda: not any(pid_alive(pid) for pid in pids), timeout=20, message="Dask workers ended")
+    assert f"on Dask scheduler {cluster.scheduler_address}" in log.getvalue()
+    keys = ("cdn_first", "cdn_mean", "dn_bogie_vertical_accel_first")
+    assert [[r[k] for k in keys] for r in remote] == [[r[k] for k in keys] for r in local]
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"statistics": ["median"]}, "grid.yaml: statistics: expected a non-empty list"),
+    ({"families": [{"name": "x", "vary": {"wavelength": []}}]}, "grid.yaml: families[0].vary.wavelength"),
+    ({"families": [{"name": "x", "vary": {"wavelength": [-5.0]}, "fixed": {"amplitude": 0.001}}]},
+     "grid.yaml: case 0 (family=x, amplitude=0.001, wavelength=-5.0)"),
+    ({"monitor": {"config": "hs77", "window": 4.0, "hop": 8.0}}, "grid.yaml: monitor: grid monitor: hop_s"),
+    ({"colour": "red"}, "grid.yaml: <top>: unknown field(s): colour"),
+])
+def test_bad_grid_names_file_and_field(change: dict, message: str) -> None:
+    with pytest.raises(SweepError) as info:
+        parse_grid({**GRID, **change}, "grid.yaml")
+    assert str(info.value).startswith(message), str(info.value)
+
+
+def test_packaged_paper_grid_is_valid() -> None:
+    grid = load_grid("hs77_harmonic")
+    wavelengths = sorted({c["wavelength"] for c in grid.cases if c["family"] == "wavelength"})
+    amplitudes = sorted({c["amplitude"] for c in grid.cases if c["family"] == "amplitude"})
+    assert wavelengths[0] == 10.0 and wavelengths[-1] == 200.0 and amplitudes == [0.001, 0.002, 0.003, 0.004, 0.005]
+    assert {c["magnet_type"] for c in grid.cases} == {"ems", "ems_pm", "ems_sc"}
+    assert grid.base["speed_kmh"] == 600.0
+
+
+def test_ros2_run_sweep_resumes_a_finished_sweep(grid_file: Path, tmp_path: Path, capsys) -> None:
+    out = tmp_path / "out"
+    sweep(grid_file, out, capsys=capsys)
+    process = RosProcess(["ros2", "run", "maglev_monitor", "sweep", str(grid_file), "-o", str(out)])
+    try:
+        assert process.wait(timeout=120) == 0, process.output
+    finally:
+        process.stop()
+    assert "4 cached, 0 to run" in process.output and "results.csv" in process.output
