@@ -1,0 +1,100 @@
+"""The network across hosts: simulator, PID nodes and a listener on three
+hosts (network namespaces joined by a bridge), discovering each other over
+UDP multicast as separate machines on one subnet would."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rosproc import RosProcess
+
+from maglev_sim.runner import run
+from maglev_sim.scenario import load_scenario
+
+pytestmark = [
+    pytest.mark.system,
+    pytest.mark.skipif(os.geteuid() != 0 or shutil.which("ip") is None,
+                       reason="network namespaces need root and iproute2"),
+]
+
+SCENARIO, DURATION = "ls20_german_high_80kmh", 4.0  # outlasts the listener's discovery
+# Each host talks over its virtual Ethernet only: no shared memory, no loopback shortcut.
+NETWORK_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
+
+
+def ip(*args: str) -> None:
+    subprocess.run(["ip", *args], check=True, capture_output=True, text=True, timeout=30)
+
+
+@dataclass
+class Hosts:
+    names: dict[str, str]  # role -> network namespace
+
+    def run(self, role: str, *command: str) -> RosProcess:
+        """Start ``command`` on host ``role`` (``ip netns exec`` execs it: same PID)."""
+        return RosProcess(["ip", "netns", "exec", self.names[role], *command], env=NETWORK_ENV)
+
+
+@pytest.fixture
+def hosts() -> Iterator[Hosts]:
+    """Three hosts on a bridged 10.213.<domain>.0/24 subnet, removed afterwards."""
+    tag = f"mg{int(os.environ['ROS_DOMAIN_ID']):03d}"
+    bridge, names = f"br{tag}", {role: f"{tag}{role[0]}" for role in ("simulator", "controllers", "listener")}
+    subnet = int(os.environ["ROS_DOMAIN_ID"])
+    try:
+        ip("link", "add", bridge, "type", "bridge")
+        ip("link", "set", bridge, "type", "bridge", "mcast_snooping", "0")
+        ip("link", "set", bridge, "up")
+        for number, namespace in enumerate(names.values(), start=1):
+            ip("netns", "add", namespace)
+            ip("link", "add", f"v{namespace}", "type", "veth", "peer", "name", f"e{namespace}")
+            ip("link", "set", f"e{namespace}", "netns", namespace)
+            ip("link", "set", f"v{namespace}", "master", bridge)
+            ip("link", "set", f"v{namespace}", "up")
+            ip("-n", namespace, "addr", "add", f"10.213.{subnet}.{number}/24", "dev", f"e{namespace}")
+            ip("-n", namespace, "link", "set", f"e{namespace}", "up")
+            ip("-n", namespace, "link", "set", "lo", "up")
+            ip("-n", namespace, "route", "add", "224.0.0.0/4", "dev", f"e{namespace}")
+        yield Hosts(names)
+    finally:
+        for namespace in names.values():
+            subprocess.run(["ip", "netns", "del", namespace], capture_output=True, timeout=30)
+        subprocess.run(["ip", "link", "del", bridge], capture_output=True, timeout=30)
+
+
+def test_lockstep_run_across_three_hosts_equals_the_in_process_run(hosts: Hosts, tmp_path: Path) -> None:
+    record = tmp_path / "across_hosts.npz"
+    started: list[RosProcess] = []
+    try:
+        # The simulator holds step 0 until every control point answers, so the
+        # listener can join first and see the whole run.
+        simulator = hosts.run("simulator", "ros2", "run", "maglev_sim", "simulator", "--ros-args",
+                              "-p", f"scenario:={SCENARIO}", "-p", f"duration:={DURATION}",
+                              "-p", f"record_path:={record}")
+        started.append(simulator)
+        frames = hosts.run("listener", "ros2", "topic", "echo", "/maglev/sensors", "--field", "step")
+        started.append(frames)
+        layout = hosts.run("listener", "ros2", "topic", "echo", "/maglev/layout", "--once",
+                           "--timeout", "60", "--field", "vehicle")
+        started.append(layout)
+        assert layout.wait(timeout=90) == 0, layout.output
+        assert layout.output.splitlines()[0] == "ls20"
+        started.append(hosts.run("controllers", "ros2", "run", "maglev_control", "pid_container"))
+        assert simulator.wait(timeout=120) == 0, simulator.output
+        frames.wait_for_line(r"^\d+$", timeout=30)
+    finally:
+        for process in reversed(started):
+            process.stop()
+    distributed = np.load(record)
+    expected = run(load_scenario(SCENARIO).with_duration(DURATION), mode="stepwise").series
+    steps = len(distributed["time"])
+    assert steps == round(DURATION / 1e-3)
+    for key in ("gap", "current", "accel", "voltage"):
+        np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)
