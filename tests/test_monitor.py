@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
@@ -60,26 +61,32 @@ class Run:
 
 
 def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Path) -> Run:
-    """PID containers, monitor, then the lockstep simulator to its end; the monitor's output."""
+    """Monitor, simulator, PID containers; the lockstep run to its end; the monitor's output."""
     def start(*command: str) -> RosProcess:
         processes.append(RosProcess(command))
         return processes[-1]
 
-    for k in range(2):
-        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
     monitor = start(*monitor_command())
     monitor.wait_for_line("monitor ready")
     status = listener.listen(CdnStatus, topics.CDN_STATUS, MONITORING)
     dn = listener.listen(DnArray, topics.DN, MONITORING)
     alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+    # The lockstep simulator re-sends its first frame until every control point answers: start the PID
+    # containers only once the monitor receives it, so that the monitor sees the run from step 0.
     simulator = start("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",
                       "-p", f"duration:={DURATION}")
+    monitor.wait_for_line(r"receiving vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
+    for k in range(2):
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
     assert simulator.wait(timeout=90) == 0, simulator.output
-    wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2, timeout=30,
-               message="two CDN status and DN messages")
+    try:
+        wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2, timeout=30,
+                   message="two CDN status and DN messages")
+    except AssertionError as error:
+        raise AssertionError(f"{error}; monitor output:\n{monitor.output}") from None
     statuses, arrays = status.snapshot(), dn.snapshot()
     stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in statuses]
-    assert [b - a for a, b in zip(stamps, stamps[1:], strict=False)] == [10**9] * (len(stamps) - 1)  # one hop apart
+    assert stamps[:2] == [3_999_000_000, 4_999_000_000]  # window ends: the last samples' stamps, one hop apart
     assert [a.header.stamp for a in arrays] == [s.header.stamp for s in statuses]  # both end at the window end
     assert [c.name for c in arrays[0].channels][:3] == ["carbody_vertical_accel", "bogie_vertical_accel",
                                                        "suspension_magnet_vertical_accel"]
@@ -146,6 +153,20 @@ def test_late_subscriber_gets_current_levels_at_once(runs: dict[str, Run]) -> No
         late.close()
 
 
+def test_diagnostics_report_levels_and_stream_counters(runs: dict[str, Run]) -> None:
+    node = RosTestNode("diagnostics_listener")
+    try:
+        inbox = node.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+        array = inbox.wait_for(lambda a: any(s.name == "maglev: monitor" for s in a.status), timeout=10)
+    finally:
+        node.close()
+    (status,) = [s for s in array.status if s.name == "maglev: monitor"]
+    values = {kv.key: kv.value for kv in status.values}
+    assert status.level == DiagnosticStatus.OK and "all levels NORMAL" in status.message, status.message
+    assert int(values["steps"]) >= 5000 and values["vehicle"] == "hs77" and values["level.CDN"] == "NORMAL"
+    assert int(values["lost_steps"]) == 0
+
+
 @pytest.fixture
 def listener() -> Iterator[RosTestNode]:
     node = RosTestNode("monitor_test_publisher")
@@ -167,9 +188,13 @@ def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, t
     bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
     message = BodyAccelerations(step=0, body_names=["carbody", "bogie1"], body_kinds=["carbody", "bogie"],
                                 vertical=[0.0, 0.0], lateral=[0.0, 0.0])
-    wait_until(lambda: bodies.get_subscription_count() > 0, timeout=20, message="monitor subscribed")
-    bodies.publish(message)
-    assert monitor.wait(timeout=30) == 2
+
+    def publish_until_exit() -> bool:  # volatile topic: repeat until the new monitor has matched and read it
+        bodies.publish(message)
+        return monitor.popen.poll() is not None
+
+    wait_until(publish_until_exit, timeout=30, interval=0.2, message="monitor exit")
+    assert monitor.wait(timeout=10) == 2
     assert "channel 'bogie_vertical_accel' (body_accelerations vertical of body 'bogie9'): no body 'bogie9'" \
         in monitor.output
 

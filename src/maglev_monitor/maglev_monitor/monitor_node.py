@@ -104,6 +104,7 @@ class MonitorNode(Node):
         self.waiting: deque[tuple[str, object]] = deque(maxlen=MAX_QUEUED)
         self.error = ""
         self.started_levels = False
+        self.receiving = False
         self.last_update: StreamUpdate | None = None
         self.latency_s: deque[float] = deque(maxlen=1000)  # wall s, window-end message -> published
         self._create_io()
@@ -151,7 +152,7 @@ class MonitorNode(Node):
         except (StartupError, SourceError) as error:
             self._fatal(str(error))
             return
-        self.config, self.started_levels = config, False
+        self.config, self.started_levels, self.receiving = config, False, False
         self.get_logger().info(
             f"monitoring {layout.vehicle}: {len(config.channels)} channels, CDN of "
             f"{len(config.cdn.components)} components, {config.window_s:g} s windows every {config.hop_s:g} s")
@@ -193,6 +194,10 @@ class MonitorNode(Node):
         except SourceError as error:
             self._fatal(str(error))
             return
+        if not self.receiving and stream.first is not None:
+            self.receiving = True
+            step, first_ns = stream.first
+            self.get_logger().info(f"receiving vibration data from step {step} (t = {first_ns * 1e-9:.3f} s)")
         for update in updates:
             self._publish(update)
             self.latency_s.append(time.monotonic() - arrived)

@@ -83,6 +83,7 @@ class StreamMonitor:
         self._stamps: dict[int, int] = {}
         self._bound: dict[str, tuple[tuple, list[Binding]]] = {}
         self._next_step: int | None = None
+        self.first: tuple[int, int] | None = None  #: (step, stamp_ns) of the first sample fed
         self._last: tuple[int, FloatArray] | None = None  # (stamp_ns, row) of the last real step
         self._rows: list[FloatArray] = []
         self._row_stamps: list[int] = []
@@ -138,6 +139,8 @@ class StreamMonitor:
 
     # ------------------------------------------------------------ feeding
     def _feed(self, step: int, stamp_ns: int, row: FloatArray) -> list[StreamUpdate]:
+        if self.first is None:
+            self.first = (step, stamp_ns)
         if self._next_step is not None and step > self._next_step and self._last is not None:
             self._fill(step, stamp_ns, row)
         self._queue(step, stamp_ns, row)
