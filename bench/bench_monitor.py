@@ -26,6 +26,7 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMB
 
 import json  # noqa: E402
 import platform  # noqa: E402
+import re  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import threading  # noqa: E402
@@ -146,21 +147,23 @@ def bench_latency(duration: float = 11.0) -> dict:
     processes: list[RosProcess] = []
     listener = Listener()
     try:
-        for k in range(2):
-            processes.append(RosProcess(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
-                                         "-p", f"partition:={k}/2"]))
         monitor = RosProcess(["ros2", "run", "maglev_monitor", "monitor"])
         processes.append(monitor)
         monitor.wait_for_line("monitor ready")
         simulator = RosProcess(["ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p",
                                 f"scenario:={scenario}", "-p", f"duration:={duration}"])
         processes.append(simulator)
+        monitor.wait_for_line(r"receiving vibration data from step 0 ", timeout=60)  # then let the run start
+        for k in range(2):
+            processes.append(RosProcess(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
+                                         "-p", f"partition:={k}/2"]))
         assert simulator.wait(timeout=180) == 0, simulator.output
         deadline = time.monotonic() + 20
         expected = int(duration - 8.0)  # updates at 8 s, 9 s, ... (the last may lack the final sample)
         while len(listener.status) < expected and time.monotonic() < deadline:
             time.sleep(0.1)
-        rtf = float(simulator.output.rsplit("real-time factor ", 1)[1].split(")")[0])
+        factor = re.search(r"real-time factor ([\d.]+)", simulator.output)
+        rtf = float(factor.group(1)) if factor else float("nan")
     finally:
         listener.close()
         for process in reversed(processes):
