@@ -24,6 +24,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from maglev_common import topics
+from maglev_common.counting import CountedPublisher, counts_text
 from maglev_common.qos import CONTROL_LOOP, LATCHED
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_control.gains import GAIN_KEYS, GainSet, load_gains
@@ -97,7 +98,7 @@ class PidControllerNode(Node):
                 description="control point name; empty = this node's name"))
             self.declare_parameter("gains", "", ParameterDescriptor(
                 description="gain set name or YAML path; empty = the layout's vehicle"))
-            self._publisher = self.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
+            self._publisher = CountedPublisher(self.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP))
             self._layout_subscription = self.create_subscription(
                 VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
             self.get_logger().info(f"waiting for the vehicle layout on {topics.LAYOUT}")
@@ -164,6 +165,11 @@ class PidControllerNode(Node):
             self._index = list(ids).index(self.point.id)
         return self.state.answer(frame, self._index)
 
+    def close(self) -> None:
+        """Report what a standalone node published (hosted nodes: their container does)."""
+        if self.standalone:
+            self.get_logger().info(f"published: {counts_text([self._publisher])}")
+
     def _on_frame(self, frame: SensorFrame) -> None:
         if not self.answer(frame):
             self.get_logger().warning(f"frame {frame.step}: no usable values for control point {self.point.id}")
@@ -195,7 +201,7 @@ class PidContainer(Node):
             description="'i/n': host the i-th of n equal contiguous slices of the chosen points"))
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
         self.children: list[PidControllerNode] = []
-        self._batch = self.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP)
+        self._batch = CountedPublisher(self.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP))
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
         self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP)
         self.get_logger().info(f"waiting for the vehicle layout on {topics.LAYOUT}")
@@ -249,6 +255,7 @@ class PidContainer(Node):
             current_reference=[state.current_reference for state in answered]))
 
     def close(self) -> None:
+        self.get_logger().info(f"published: {counts_text([self._batch])}")
         for child in self.children:
             child.destroy_node()
 

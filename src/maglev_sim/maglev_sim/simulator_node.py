@@ -46,6 +46,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
 from maglev_common import topics
+from maglev_common.counting import CountedPublisher, counts_text, publish_counts
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_common.validation import ConfigError
@@ -167,6 +168,7 @@ class SimulatorNode(Node):
         self.finished = False
         self.started_wall = time.monotonic()
         self.step_started_wall = self.started_wall
+        self.running_since: float | None = None  # wall time when step 0 completed
         self.frame: PhysicsFrame | None = None
         self._create_io()
         self.layout_publisher.publish(layout_message(self.scenario, self.sim))
@@ -212,13 +214,19 @@ class SimulatorNode(Node):
         return value
 
     def _create_io(self) -> None:
-        self.frame_publisher = self.create_publisher(SensorFrame, topics.SENSORS, CONTROL_LOOP)
-        self.body_publisher = self.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
-        self.force_publisher = self.create_publisher(MagnetForces, topics.MAGNET_FORCES, MONITORING)
-        self.clock_publisher = self.create_publisher(Clock, topics.CLOCK, MONITORING)
-        self.layout_publisher = self.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
-        self.event_publisher = self.create_publisher(SimulationEvent, topics.EVENTS, EVENT_LOG)
-        self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+        def publisher(message_type: type, topic: str, qos: object) -> CountedPublisher:
+            counted = CountedPublisher(self.create_publisher(message_type, topic, qos))
+            self.counted.append(counted)
+            return counted
+
+        self.counted: list[CountedPublisher] = []
+        self.frame_publisher = publisher(SensorFrame, topics.SENSORS, CONTROL_LOOP)
+        self.body_publisher = publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
+        self.force_publisher = publisher(MagnetForces, topics.MAGNET_FORCES, MONITORING)
+        self.clock_publisher = publisher(Clock, topics.CLOCK, MONITORING)
+        self.layout_publisher = publisher(VehicleLayout, topics.LAYOUT, LATCHED)
+        self.event_publisher = publisher(SimulationEvent, topics.EVENTS, EVENT_LOG)
+        self.diagnostics_publisher = publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
         self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP)
         self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP)
         self.ids = array("H", range(self.sim.n_cp))
@@ -281,6 +289,8 @@ class SimulatorNode(Node):
         if self.recording:
             self.history.append((frame, voltages.copy()))
         events = self.sim.advance(voltages)
+        if self.sim.step == 1:
+            self.running_since = time.monotonic()
         if events:
             for event in events:
                 self.get_logger().error(f"{event}: run ended")
@@ -326,11 +336,19 @@ class SimulatorNode(Node):
         if len(points):
             self._publish_diagnostics()
 
+    def real_time_factor(self) -> float:
+        """Simulated per wall seconds since the first step completed (start-up waits excluded)."""
+        if self.running_since is None:
+            return 0.0
+        wall = time.monotonic() - self.running_since
+        return (self.sim.time - self.sim.control_period) / wall if wall > 0 else math.inf
+
     def _finish(self, reason: str) -> None:
         self.finished = True
         wall = time.monotonic() - self.started_wall
+        late = self.book.counts["late"] / max(self.sim.step * self.sim.n_cp, 1)
         text = (f"{reason}: {self.sim.step} steps, {self.sim.time:.3f} s simulated in {wall:.2f} s wall "
-                f"(real-time factor {self.sim.time / wall if wall > 0 else math.inf:.3f})")
+                f"(real-time factor {self.real_time_factor():.3f} after start-up, late voltages {late:.2%})")
         self.get_logger().info(text)
         self._event(SimulationEvent.RUN_FINISHED, text)
         self._publish_diagnostics()
@@ -338,7 +356,6 @@ class SimulatorNode(Node):
 
     # ------------------------------------------------------------ health
     def _publish_diagnostics(self) -> None:
-        wall = max(time.monotonic() - self.started_wall, 1e-9)
         faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]
         level, message = DiagnosticStatus.OK, "running"
         if self.sim.events:
@@ -348,8 +365,9 @@ class SimulatorNode(Node):
         elif self.book.counts["rejected_nan"] or self.book.counts["rejected_unknown"]:
             level, message = DiagnosticStatus.WARN, "rejected voltage messages"
         values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
-                  "real_time_factor": f"{self.sim.time / wall:.4f}", "faulted": ",".join(faulted),
-                  **self.book.counts}
+                  "real_time_factor": f"{self.real_time_factor():.4f}", "faulted": ",".join(faulted),
+                  **self.book.counts,
+                  **{f"published {topic}": count for topic, count in publish_counts(self.counted).items()}}
         self.diagnostics_publisher.publish(DiagnosticArray(
             header=Header(stamp=self.get_clock().now().to_msg()),
             status=[DiagnosticStatus(level=level, name="maglev: simulator", message=message,
@@ -358,6 +376,7 @@ class SimulatorNode(Node):
 
     def close(self) -> None:
         """Deliver the final reports, write the recorded series if asked (on any ending)."""
+        self.get_logger().info(f"published: {counts_text(self.counted)}")
         for publisher in (self.event_publisher, self.diagnostics_publisher):
             publisher.wait_for_all_acked(Duration(seconds=FINAL_DELIVERY_TIMEOUT))
         path = str(self.get_parameter("record_path").value)
