@@ -143,9 +143,10 @@ class MonitorNode(Node):
 
     # ------------------------------------------------------------ input
     def _on_layout(self, message: VehicleLayout) -> None:
-        layout = layout_of(message)
-        if self.stream is not None and self.stream.layout == layout:
-            return
+        layout = layout_of(message)  # one sample per simulator start: a later one is a new run
+        if self.stream is not None:
+            self.get_logger().info(f"new vehicle layout ({layout.vehicle}): a new run, monitoring restarts")
+            self.last_update = None
         try:
             config = self.config or self._config_for(layout.vehicle)
             self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value))
