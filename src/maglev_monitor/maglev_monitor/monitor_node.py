@@ -27,7 +27,6 @@ import time
 from collections import deque
 from collections.abc import Sequence
 
-import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
@@ -42,7 +41,6 @@ from maglev_msgs.msg import (
     CdnAlarm,
     CdnStatus,
     ChannelDn,
-    ControlPoint,
     DnArray,
     MagnetForces,
     VehicleLayout,
@@ -50,11 +48,11 @@ from maglev_msgs.msg import (
 
 from .alarm import AlarmEvent, Level
 from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .messages import ACCELERATIONS, FORCES, feed, layout_of
 from .rolling import CDN_SOURCE
-from .sources import ControlPointInfo, Layout, SourceError
+from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
 
-KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
 #: Input queue: lossless (keep-all, reliable) so a slow hop back-pressures instead of dropping samples.
 INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=MONITORING.reliability,
                        durability=MONITORING.durability)
@@ -64,20 +62,10 @@ DIAGNOSTIC_LEVELS = {Level.NORMAL: DiagnosticStatus.OK, Level.WARNING: Diagnosti
 ALARM_SOURCE_CDN = "cdn"  # CdnAlarm.source of the CDN (components use their channel names)
 
 
-def stamp_ns(header: Header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
-
-
 def ros_header(nanoseconds: int, frame_id: str) -> Header:
     header = Header(frame_id=frame_id)
     header.stamp.sec, header.stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
     return header
-
-
-def layout_of(message: VehicleLayout) -> Layout:
-    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body)
-                   for p in message.control_points)
-    return Layout(message.vehicle, message.control_period, points)
 
 
 def threshold_crossed(config: MonitorConfig, event: AlarmEvent) -> float:
@@ -167,10 +155,10 @@ class MonitorNode(Node):
         return config
 
     def _on_accelerations(self, message: BodyAccelerations) -> None:
-        self._receive("accelerations", message)
+        self._receive(ACCELERATIONS, message)
 
     def _on_forces(self, message: MagnetForces) -> None:
-        self._receive("forces", message)
+        self._receive(FORCES, message)
 
     def _receive(self, kind: str, message: object) -> None:
         if self.error:
@@ -184,14 +172,7 @@ class MonitorNode(Node):
         arrived = time.monotonic()
         stream = self.stream
         try:
-            if kind == "accelerations":
-                updates = stream.accelerations(
-                    message.step, stamp_ns(message.header), message.body_names, message.body_kinds,
-                    np.frombuffer(message.vertical, dtype=np.float64),
-                    np.frombuffer(message.lateral, dtype=np.float64))
-            else:
-                updates = stream.forces(message.step, stamp_ns(message.header), message.control_point_ids,
-                                        np.frombuffer(message.force, dtype=np.float64))
+            updates = feed(stream, kind, message)
         except SourceError as error:
             self._fatal(str(error))
             return
