@@ -122,6 +122,7 @@ class ReplyBook:
     def __init__(self, n_points: int, initial_voltage: np.ndarray) -> None:
         self.n = n_points
         self.voltage = initial_voltage.astype(np.float64).copy()
+        self.voltage_step = np.full(n_points, -1, dtype=np.int64)  # frame the held voltage answers
         self.answered = np.zeros(n_points, dtype=bool)
         self.last_answer_wall = np.full(n_points, time.monotonic())
         self.counts = {"replies": 0, "stale": 0, "late": 0, "rejected_nan": 0, "rejected_unknown": 0}
@@ -130,21 +131,23 @@ class ReplyBook:
         self.answered[:] = False
 
     def take(self, step: int, current_step: int, pairs: Iterable[tuple[int, float]]) -> None:
-        """Record replies to ``step``; refuse NaN and unknown ids; count stale ones."""
+        """Record replies to frame ``step``; refuse NaN and unknown ids; count stale ones."""
         now = time.monotonic()
         for point, voltage in pairs:
             if not 0 <= point < self.n:
                 self.counts["rejected_unknown"] += 1
             elif not math.isfinite(voltage):
                 self.counts["rejected_nan"] += 1
-            elif step != current_step:
-                self.counts["stale"] += 1
-                self.last_answer_wall[point] = now
             else:
-                self.counts["replies"] += 1
-                self.voltage[point] = voltage
-                self.answered[point] = True
                 self.last_answer_wall[point] = now
+                if step != current_step:
+                    self.counts["stale"] += 1
+                else:
+                    self.counts["replies"] += 1
+                    self.answered[point] = True
+                if current_step >= step > self.voltage_step[point]:
+                    # the newest answer is the one to hold (a late one counts in real-time mode)
+                    self.voltage[point], self.voltage_step[point] = voltage, step
 
 
 class SimulatorNode(Node):
@@ -176,11 +179,13 @@ class SimulatorNode(Node):
             f"{self.scenario.name}: {self.scenario.model.name}, {self.sim.n_cp} control points, "
             f"{self.scenario.settings.speed * 3.6:g} km/h, {self.n_steps} steps of "
             f"{self.sim.control_period * 1e3:g} ms, {self.mode}")
-        self._publish_frame()
-        if self.mode == "realtime":
-            self.create_timer(self.sim.control_period, self._realtime_tick)
-        else:
-            self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
+        self.progress_steps = max(1, round(float(self.get_parameter("progress_period").value)
+                                           / self.sim.control_period))
+        self.awaited_subscribers = int(self.get_parameter("wait_for_subscribers").value)
+        if self.awaited_subscribers <= 0:
+            self._publish_frame()
+        # Step 0 is always lockstep: a run starts once every controller has answered.
+        self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
         self.create_timer(1.0, self._publish_diagnostics)
 
     # ------------------------------------------------------------ set-up
@@ -195,6 +200,10 @@ class SimulatorNode(Node):
             description="s (wall) to wait for the first answers of all control points"))
         declare("resend_period", 0.25, ParameterDescriptor(
             description="s (wall) between re-sends of a frame still waiting for answers (lockstep)"))
+        declare("progress_period", 2.0, ParameterDescriptor(description="s of simulated time between progress logs"))
+        declare("wait_for_subscribers", 0, ParameterDescriptor(
+            description="hold step 0 until this many subscribers (monitor, recorder) read the vibration "
+                        "topics, so they see the whole run"))
         declare("record_path", "", ParameterDescriptor(
             description="if set, write the run's time series (npz, same keys as the in-process runner) here"))
 
@@ -277,8 +286,12 @@ class SimulatorNode(Node):
             text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
             self.get_logger().info(text)
             self._event(SimulationEvent.CONTROLLER_REJOINED, text, int(point))
-        if self.mode == "lockstep" and bool(np.all(self.book.answered | self.faulted)):
+        if self._lockstep_now() and bool(np.all(self.book.answered | self.faulted)):
             self._step()
+
+    def _lockstep_now(self) -> bool:
+        """Whether this step waits for answers (always in lockstep; step 0 in real time)."""
+        return self.mode == "lockstep" or self.sim.step == 0
 
     # ------------------------------------------------------------ stepping
     def _step(self) -> None:
@@ -291,6 +304,8 @@ class SimulatorNode(Node):
         events = self.sim.advance(voltages)
         if self.sim.step == 1:
             self.running_since = time.monotonic()
+            if self.mode == "realtime":
+                self.create_timer(self.sim.control_period, self._realtime_tick)
         if events:
             for event in events:
                 self.get_logger().error(f"{event}: run ended")
@@ -299,13 +314,19 @@ class SimulatorNode(Node):
         elif self.sim.step >= self.n_steps:
             self._finish("duration reached")
         else:
+            if self.sim.step % self.progress_steps == 0:
+                self.get_logger().info(f"t = {self.sim.time:.1f} s of {self.n_steps * self.sim.control_period:g} s, "
+                                       f"real-time factor {self.real_time_factor():.2f}")
             self._publish_frame()
 
     def _lockstep_watchdog(self) -> None:
         """Re-send a frame still waiting; fault control points that stay silent."""
-        if self.finished:
+        if self.finished or not self._lockstep_now():
             return
         now = time.monotonic()
+        if self.frame is None:
+            self._start_when_subscribed(now)
+            return
         waited = now - self.step_started_wall
         timeout = float(self.get_parameter("startup_timeout" if self.sim.step == 0 else "controller_timeout").value)
         if waited >= timeout:
@@ -314,6 +335,16 @@ class SimulatorNode(Node):
         elif now - self.last_send_wall >= float(self.get_parameter("resend_period").value):
             self.last_send_wall = now
             self._send(self.frame)
+
+    def _start_when_subscribed(self, now: float) -> None:
+        """Publish frame 0 once the awaited subscribers are matched (or give up waiting)."""
+        matched = min(self.body_publisher.get_subscription_count(), self.force_publisher.get_subscription_count())
+        waited = now - self.started_wall
+        if matched >= self.awaited_subscribers or waited >= float(self.get_parameter("startup_timeout").value):
+            if matched < self.awaited_subscribers:
+                self.get_logger().warning(f"only {matched} of {self.awaited_subscribers} vibration subscribers "
+                                          f"after {waited:.1f} s: starting anyway")
+            self._publish_frame()
 
     def _realtime_tick(self) -> None:
         """Wall-clock paced step: hold the last voltage of points that are late."""

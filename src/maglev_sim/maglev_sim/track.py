@@ -31,6 +31,9 @@ YAML schema
           amplitude: 1.0e-3          # m
           phase: 0.0                 # rad, optional (default 0)
           rails: [left, right]       # optional (default both)
+          start: 1000.0              # m, optional: only a section of track is irregular,
+          end: 2000.0                # m, optional  faded in and out by (1 - cos)/2 ramps
+          taper: 100.0               # m, optional ramp length (default one wavelength)
         - type: german_spectrum      # random sample of the German maglev track spectrum
           level: high                # low | high
           direction: vertical        # vertical | lateral (alignment)
@@ -215,10 +218,22 @@ class _Harmonic(_Component):
     def shortest_length(self) -> float:
         return self.wavelength
 
+    start: float = -math.inf  # m, the section begins (tapered in around here)
+    end: float = math.inf  # m, the section ends
+    taper: float = 0.0  # m, length of the (1 - cos)/2 ramps at both section ends
+
     def _profile(self, x: np.ndarray, rail: int) -> tuple[np.ndarray, np.ndarray]:
         k = 2.0 * math.pi / self.wavelength
         arg = k * x + self.phase
-        return self.amplitude * np.sin(arg), self.amplitude * k * np.cos(arg)
+        window, window_slope = self._window(x)
+        sine, cosine = np.sin(arg), np.cos(arg)
+        return self.amplitude * window * sine, self.amplitude * (window_slope * sine + window * k * cosine)
+
+    def _window(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """1 inside the section, 0 outside, smooth ramps between (value and d/dx)."""
+        rise, rise_slope = _smooth_step(x, self.start, self.taper)
+        fall, fall_slope = _smooth_step(x, self.end, self.taper)
+        return rise * (1.0 - fall), rise_slope * (1.0 - fall) - rise * fall_slope
 
 
 @dataclass(frozen=True)
@@ -259,13 +274,21 @@ class _BeamEndOffset(_Component):
         return self.ramp_length
 
     def _profile(self, x: np.ndarray, rail: int) -> tuple[np.ndarray, np.ndarray]:
-        s = np.clip((x - self.position) / self.ramp_length + 0.5, 0.0, 1.0)
-        inside = (s > 0.0) & (s < 1.0)
-        value = 0.5 * self.offset * (1.0 - np.cos(math.pi * s))
-        slope = np.where(
-            inside, 0.5 * self.offset * math.pi / self.ramp_length * np.sin(math.pi * s), 0.0
-        )
-        return value, slope
+        step, step_slope = _smooth_step(x, self.position, self.ramp_length)
+        return self.offset * step, self.offset * step_slope
+
+
+def _smooth_step(x: np.ndarray, centre: float, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """A (1 - cos)/2 rise from 0 to 1 over ``length`` centred on ``centre``: value and d/dx.
+
+    ``centre = -inf`` is a step that has always happened (1 everywhere), ``+inf`` one
+    that never happens (0 everywhere).
+    """
+    if math.isinf(centre):
+        return np.full_like(x, 1.0 if centre < 0 else 0.0), np.zeros_like(x)
+    s = np.clip((x - centre) / length + 0.5, 0.0, 1.0)
+    inside = (s > 0.0) & (s < 1.0)
+    return 0.5 * (1.0 - np.cos(math.pi * s)), np.where(inside, 0.5 * math.pi / length * np.sin(math.pi * s), 0.0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -522,12 +545,20 @@ class _Fields:
 
 
 def _harmonic(f: _Fields) -> _Harmonic:
+    wavelength = f.number("wavelength", positive=True)
+    start = f.number("start") if f.raw("start", None) is not None else -math.inf
+    end = f.number("end") if f.raw("end", None) is not None else math.inf
+    if start >= end:
+        raise f.error("end", f"must be greater than start ({start}), got {end}")
     return _Harmonic(
         direction=f.choice("direction", DIRECTIONS),
         rails=f.rails(),
-        wavelength=f.number("wavelength", positive=True),
+        wavelength=wavelength,
         amplitude=f.number("amplitude"),
         phase=f.number("phase", 0.0),
+        start=start,
+        end=end,
+        taper=f.number("taper", wavelength, positive=True),
     )
 
 

@@ -359,3 +359,23 @@ def test_validation_names_the_field(spec: object, field: str) -> None:
     assert str(err.value).startswith(f"case.yaml: {field}: ")
     assert any(word in str(err.value) for word in ("must", "required", "allowed", "unknown"))
     assert isinstance(err.value, ValueError)
+
+
+def test_harmonic_section_is_zero_outside_full_inside_and_smooth_between() -> None:
+    track = load_track({"components": [{"type": "harmonic", "direction": "vertical", "wavelength": 10.0,
+                                        "amplitude": 0.002, "start": 100.0, "end": 200.0, "taper": 20.0}]})
+    x = np.linspace(0.0, 300.0, 30001)
+    rail = np.zeros_like(x, dtype=int)
+    value, slope = track.vertical(x, rail), track.vertical_slope(x, rail)
+    outside = (x < 90.0) | (x > 210.0)
+    inside = (x > 110.0) & (x < 190.0)
+    assert np.all(value[outside] == 0.0)
+    np.testing.assert_allclose(value[inside], 0.002 * np.sin(2 * np.pi * x[inside] / 10.0), atol=1e-15)
+    np.testing.assert_allclose(slope[1:-1], np.gradient(value, x)[1:-1], atol=2e-6)
+
+
+def test_harmonic_section_end_must_follow_start() -> None:
+    with pytest.raises(TrackError) as error:
+        load_track({"components": [{"type": "harmonic", "direction": "vertical", "wavelength": 10.0,
+                                    "amplitude": 0.002, "start": 200.0, "end": 100.0}]}, "case.yaml")
+    assert error.value.field == "track.components[0].end"

@@ -1,0 +1,41 @@
+# The main job: the whole maglev network on one scenario, recorded to a bag.
+#   ros2 launch maglev_bringup demo.launch.yaml bag:=/tmp/maglev_demo_bag
+# Simulator (lockstep), every PID node (one container process), the DN/CDN
+# monitor and a recorder of all topics. The simulator holds step 0 until the
+# monitor and the recorder read its vibration topics, and every node stops
+# when the simulator finishes.
+launch:
+- arg: {name: scenario, default: hs77_demo_sections, description: "packaged scenario name or YAML path"}
+- arg: {name: bag, description: "output bag directory (must not exist)"}
+- arg: {name: window, default: "4.0", description: "monitor window, s"}
+- arg: {name: hop, default: "1.0", description: "monitor hop, s"}
+- node:
+    pkg: maglev_monitor
+    exec: monitor
+    name: monitor
+    output: screen
+    param:
+    - {name: window, value: $(var window)}
+    - {name: hop, value: $(var hop)}
+- node:
+    pkg: maglev_bag
+    exec: recorder
+    name: recorder
+    output: screen
+    param:
+    - {name: all, value: true}
+    - {name: output, value: $(var bag)}
+- node:
+    pkg: maglev_control
+    exec: pid_container
+    name: pid_container
+    output: screen
+- node:
+    pkg: maglev_sim
+    exec: simulator
+    name: simulator
+    output: screen
+    on_exit: shutdown
+    param:
+    - {name: scenario, value: $(var scenario)}
+    - {name: wait_for_subscribers, value: 2}
