@@ -208,7 +208,7 @@ def case_spec(grid: Grid, case: dict[str, Any]) -> dict[str, Any]:
 
 
 def _body_kinds(names: Sequence[str]) -> list[str]:
-    from maglev_sim.simulator_node import body_kind  # only kind selectors need it (imports rclpy)
+    from maglev_sim.vehicle import body_kind
 
     return [body_kind(n) for n in names]
 

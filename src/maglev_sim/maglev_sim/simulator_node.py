@@ -29,7 +29,6 @@ counted, never integrated.
 from __future__ import annotations
 
 import math
-import re
 import time
 from array import array
 from collections.abc import Iterable, Sequence
@@ -64,21 +63,14 @@ from maglev_msgs.msg import (
 from maglev_sim.scenario import Scenario, load_scenario
 from maglev_sim.simulation import SensorFrame as PhysicsFrame
 from maglev_sim.simulation import Simulation
+from maglev_sim.vehicle import body_kind
 
 MODES = ("lockstep", "realtime")
 KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KIND_GUIDANCE}
 SIDES = {"left": ControlPoint.SIDE_LEFT, "right": ControlPoint.SIDE_RIGHT}
-BODY_KINDS = {"carbody": "carbody", "bogie": "bogie", "frame": "frame", "smag": "suspension_magnet",
-              "gmag": "guide_magnet", "mod": "module"}
 FINAL_DELIVERY_TIMEOUT = 2.0  # s to let subscribers acknowledge the final events and diagnostics
 WATCHDOG_PERIOD = 0.02  # s, how often lockstep waits are checked
 _FRAME_SERIES = ("gap", "gap_rate", "accel", "current", "force", "force_lateral", "body_accel_z", "body_accel_y")
-
-
-def body_kind(name: str) -> str:
-    """The kind of a body from its name's leading letters (``smag3L`` -> suspension_magnet)."""
-    prefix = re.match(r"[a-z]+", name)
-    return BODY_KINDS.get(prefix.group(0) if prefix else "", "body")
 
 
 def stamp(seconds: float) -> Time:

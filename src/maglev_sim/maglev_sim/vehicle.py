@@ -428,3 +428,15 @@ def _fraction(f: Fields, key: str) -> float:
     if value >= 1.0:
         raise f.error(key, f"must be in (0, 1), got {value}")
     return value
+
+
+# Body kinds the monitor selects channels by, from the naming convention of
+# the vehicle files (carbody, bogie1, smag3L, gmag2R, mod4L).
+BODY_KINDS = {"carbody": "carbody", "bogie": "bogie", "frame": "frame", "smag": "suspension_magnet",
+              "gmag": "guide_magnet", "mod": "module"}
+
+
+def body_kind(name: str) -> str:
+    """The kind of a body from its name's leading letters (``smag3L`` -> suspension_magnet)."""
+    prefix = re.match(r"[a-z]+", name)
+    return BODY_KINDS.get(prefix.group(0) if prefix else "", "body")
