@@ -10,10 +10,12 @@
   <exec_depend>rclpy</exec_depend>
   <exec_depend>maglev_msgs</exec_depend>
   <exec_depend>maglev_common</exec_depend>
+  <exec_depend>maglev_bag</exec_depend>
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

@@ -27,6 +27,7 @@ setup(
         "console_scripts": [
             "monitor = maglev_monitor.monitor_node:main",
             "sweep = maglev_monitor.sweep:main",
+            "analyze = maglev_monitor.analysis:main",
         ],
     },
 )
