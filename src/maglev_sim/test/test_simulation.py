@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from simtools import scenario_from
 
-from conftest import scenario_from
 from maglev_sim.runner import run
 from maglev_sim.simulation import Simulation
 

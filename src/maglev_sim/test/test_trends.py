@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import numpy as np
+from simtools import run_packaged, scenario_from
 
-from conftest import run_packaged, scenario_from
 from maglev_sim.runner import run
 
 
