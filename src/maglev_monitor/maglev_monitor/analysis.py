@@ -287,7 +287,8 @@ def analyze(bag: Path, config: str | None = None, window: float | None = None, h
 
 # ------------------------------------------------------------ results
 def seconds(stamp: int) -> float:
-    return stamp * 1e-9
+    """ns -> s (a true division: 4_999_000_000 -> 4.999, not 4.9990000000000006)."""
+    return stamp / 1e9
 
 
 def timeline_rows(analysis: Analysis) -> tuple[list[str], list[list[Any]]]:

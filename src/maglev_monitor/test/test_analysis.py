@@ -136,7 +136,7 @@ def test_timeline_has_one_row_per_hop_equal_to_the_monitor_fed_directly(recordin
     components = [c.channel for c in load_config("hs77").cdn.components]
     assert list(rows[0]) == ["time_s", "step", "cdn", "cdn_valid", "level", *components]
     for row, ref in zip(rows, recording.reference, strict=True):
-        assert float(row["time_s"]) == ref.stamp_ns * 1e-9 and int(row["step"]) == ref.step
+        assert float(row["time_s"]) == ref.stamp_ns / 1e9 and int(row["step"]) == ref.step
         assert ref.update.cdn.valid and float(row["cdn"]) == ref.update.cdn.value  # exact: full precision
         assert row["level"] == ref.update.levels[CDN_SOURCE].name
         for name in components:
@@ -152,7 +152,7 @@ def test_summary_reports_peak_levels_and_the_live_match(recording, analysed) -> 
     assert report["vehicle"] == "hs77" and report["hops"] == 3
     assert report["config"]["name"] == "hs77" and report["config"]["window_s"] == WINDOW
     assert report["max_cdn"]["value"] == cdns[peak]
-    assert report["max_cdn"]["time_s"] == recording.reference[peak].stamp_ns * 1e-9
+    assert report["max_cdn"]["time_s"] == recording.reference[peak].stamp_ns / 1e9
     assert sum(report["time_per_level_s"].values()) == pytest.approx(3 * HOP)
     assert report["duration_s"] == pytest.approx(len(recording.frames) * 1e-3)
     changes = [(e.source, e.level.name) for u in recording.reference for e in u.update.events if e.level != e.previous]
