@@ -95,6 +95,15 @@ class RosProcess:
         return self.wait(timeout)
 
 
+def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
+    """Run a command to its end: (exit status, output); stopped by its PID if it overruns."""
+    process = RosProcess(command)
+    try:
+        return process.wait(timeout), process.output
+    finally:
+        process.stop()
+
+
 def pid_alive(pid: int) -> bool:
     """Whether a process with this PID still runs (zombies count as ended)."""
     try:

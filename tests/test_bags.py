@@ -7,28 +7,17 @@ import signal
 from pathlib import Path
 
 import pytest
+from bagtools import info_counts as counts
+from bagtools import recoverable
 from rclpy.serialization import serialize_message
-from rosproc import RosProcess, wait_until
+from rosproc import run_to_end, wait_until
 from std_msgs.msg import String
 
 from maglev_bag import BagReader, BagWriter, TopicInfo, full_definition, qos
-from maglev_bag.mcapfile import ScanResult, scan
 
 pytestmark = pytest.mark.system
 
 T0 = 1_767_268_800_000_000_000
-
-
-def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
-    process = RosProcess(command)
-    try:
-        return process.wait(timeout), process.output
-    finally:
-        process.stop()
-
-
-def counts(info_output: str) -> dict[str, int]:
-    return {m.group(1): int(m.group(2)) for m in re.finditer(r"Topic: (\S+) \| Type: \S+ \| Count: (\d+)", info_output)}
 
 
 def burst(count: int, *extra: str) -> tuple[int, str]:
@@ -56,10 +45,6 @@ def test_record_all_counts_every_published_message(start, tmp_path: Path, stop_s
     assert (len(files) > 1) == split
     messages = [m.data for m in BagReader(bag).messages(["/burst"])]
     assert messages[0] == serialize_message(String(data="burst 0" + "x" * 200))
-
-
-def recoverable(path: Path, topic: str) -> int:
-    return sum(1 for channel, _m in scan(path, ScanResult(path), recover=True) if channel.topic == topic)
 
 
 def test_sigkill_then_reindex_recovers_the_messages_so_far(start, tmp_path: Path) -> None:

@@ -8,19 +8,11 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from rosproc import REPO, RosProcess, pid_alive
+from rosproc import REPO, pid_alive, run_to_end
 
 pytestmark = pytest.mark.system
 
 MESSAGE_FILES = sorted(p.stem for p in (REPO / "src" / "maglev_msgs" / "msg").glob("*.msg"))
-
-
-def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
-    process = RosProcess(command)
-    try:
-        return process.wait(timeout), process.output
-    finally:
-        process.stop()
 
 
 def test_every_maglev_message_round_trips_between_two_processes(start) -> None:

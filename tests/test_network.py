@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
+from network import HS77, LS20, containers, matched, simulator_command
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rosgraph_msgs.msg import Clock
@@ -27,8 +28,6 @@ from maglev_sim.simulation import Simulation
 
 pytestmark = pytest.mark.system
 
-LS20 = "ls20_german_high_80kmh"
-HS77 = "hs77_harmonic_600kmh"
 COMPARED = ("gap", "current", "accel", "voltage", "body_accel_z", "body_accel_y")
 
 
@@ -37,37 +36,12 @@ def executable(package: str, name: str) -> str:
     return str(Path(get_package_prefix(package)) / "lib" / package / name)
 
 
-def simulator_command(scenario: str, duration: float, *params: str) -> list[str]:
-    args = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]
-    for param in params:
-        args += ["-p", param]
-    return ["ros2", "run", "maglev_sim", "simulator", "--ros-args", *args]
-
-
-def containers(start, count: int, *extra: str) -> list[RosProcess]:
-    return [
-        start("ros2", "run", "maglev_control", "pid_container", "--ros-args",
-              "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{count}", *extra)
-        for k in range(count)
-    ]
-
-
 def reference(scenario: str, duration: float):
     return run(load_scenario(scenario).with_duration(duration), mode="stepwise")
 
 
 def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
-
-
-def matched(ros: RosTestNode, topic: str) -> None:
-    """Wait until the test node has discovered a publisher of ``topic``.
-
-    The simulator holds step 0 until its controllers answer, so starting it
-    first and the controllers after this guarantees the test sees the run
-    from its first message.
-    """
-    wait_until(lambda: ros.node.count_publishers(topic) > 0, timeout=30.0, message=f"a publisher of {topic}")
 
 
 @pytest.fixture

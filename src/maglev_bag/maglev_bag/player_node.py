@@ -3,9 +3,13 @@
 Each topic is published with a QoS derived from the offers stored in the
 bag (latched topics are published transient-local again). Timing follows
 the recorded receive times scaled by ``rate`` (or no waiting with
-``fast``); ``clock`` > 0 publishes ``/clock`` with the playback time. The
-playback runs in its own thread so the executor stays free; when it ends
-(and not looping) the process exits 0.
+``fast``); ``clock`` > 0 publishes ``/clock`` with the playback time. A
+volatile topic's first messages are lost to a subscriber that has not yet
+matched the player's new publisher, so ``wait_for_subscribers`` holds the
+playback until every replayed topic has one (rosbag's
+``--wait-for-subscribers``; what a test feeding a running node from the
+first message needs). The playback runs in its own thread so the executor
+stays free; when it ends (and not looping) the process exits 0.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ from maglev_common.runtime import StartupError, request_stop, run_nodes
 
 VOLATILE_DEPTH = 1000  # deep enough that a fast replay does not overwrite unacknowledged samples
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
+MATCH_POLL = 0.02  # s between looks at the publishers' matched subscriptions
 
 
 class Player(Node):
@@ -41,6 +46,7 @@ class Player(Node):
         self._offset_ns = int(float(declare(self, "start_offset", 0.0, lambda v: v >= 0, "must be >= 0 s")) * 1e9)
         self._delay = float(declare(self, "delay", 0.0, lambda v: v >= 0, "must be >= 0 s"))
         clock_hz = float(declare(self, "clock", 0.0, lambda v: v >= 0, "must be >= 0 Hz (0: no /clock)"))
+        self._wait_for_subscribers = bool(declare(self, "wait_for_subscribers", False))
         try:
             self._reader = BagReader(path)
         except BagError as error:
@@ -75,7 +81,20 @@ class Player(Node):
 
     # -- playback thread -------------------------------------------------------
 
+    def _subscribers_matched(self) -> bool:
+        """Wait until every replayed topic has a matched subscription; False if stopped first."""
+        unmatched = list(self._outputs)
+        self.get_logger().info(f"Waiting for subscribers on {len(unmatched)} topic(s)...")
+        while unmatched:
+            unmatched = [t for t in unmatched if self._outputs[t].get_subscription_count() == 0]
+            if unmatched and self._stop.wait(MATCH_POLL):
+                return False
+        self.get_logger().info("Every replayed topic has a subscriber; starting playback")
+        return True
+
     def _run(self) -> None:
+        if self._wait_for_subscribers and not self._subscribers_matched():
+            return
         started = time.monotonic()
         try:
             while not self._stop.is_set():

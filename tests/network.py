@@ -1,0 +1,44 @@
+"""Helpers shared by the network system tests: node commands and start order.
+
+DDS discovery here can take a few seconds, and the lockstep simulator holds
+step 0 until its controllers answer, so tests start the simulator first,
+make sure every listener (a test node, a recorder, a monitor) has found it,
+and only then start the controllers: the listeners see the run from step 0.
+"""
+
+from __future__ import annotations
+
+from rosnode import RosTestNode
+from rosproc import RosProcess, wait_until
+
+LS20 = "ls20_german_high_80kmh"
+HS77 = "hs77_harmonic_600kmh"
+
+
+def simulator_command(scenario: str, duration: float, *params: str) -> list[str]:
+    """``ros2 run maglev_sim simulator`` with the scenario, duration and extra ``name:=value`` parameters."""
+    args = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]
+    for param in params:
+        args += ["-p", param]
+    return ["ros2", "run", "maglev_sim", "simulator", "--ros-args", *args]
+
+
+def container_command(index: int, count: int, *extra: str) -> list[str]:
+    """The ``index``-th of ``count`` PID containers, each hosting an equal slice of the control points."""
+    return ["ros2", "run", "maglev_control", "pid_container", "--ros-args",
+            "-r", f"__node:=pid_container_{index}", "-p", f"partition:={index}/{count}", *extra]
+
+
+def containers(start, count: int, *extra: str) -> list[RosProcess]:
+    """Start ``count`` PID containers that together host every control point."""
+    return [start(*container_command(k, count, *extra)) for k in range(count)]
+
+
+def matched(ros: RosTestNode, topic: str) -> None:
+    """Wait until the test node has discovered a publisher of ``topic``.
+
+    The simulator holds step 0 until its controllers answer, so starting it
+    first and the controllers after this guarantees the test sees the run
+    from its first message.
+    """
+    wait_until(lambda: ros.node.count_publishers(topic) > 0, timeout=30.0, message=f"a publisher of {topic}")
