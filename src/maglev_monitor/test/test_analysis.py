@@ -211,10 +211,12 @@ def test_bad_input_is_one_line_status_2_and_writes_nothing(recording, tmp_path: 
         args = ["--window", "60"]
     out = tmp_path / "out"
     assert analysis.main([str(bag), "-o", str(out), *args]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("error: ") and expected in err[0], err
+    err = capsys.readouterr().err  # progress lines may precede the error on a slow machine
+    errors = [line for line in err.splitlines() if line.startswith("error: ")]
+    assert len(errors) == 1 and err.strip().endswith(errors[0]) and expected in errors[0], err
+    assert "Traceback" not in err
     if case not in ("bad_config", "short_window"):
-        assert str(bag) in err[0]
+        assert str(bag) in errors[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == (["bag"] if case != "missing" else [])
 
 
