@@ -114,6 +114,15 @@ class CascadePID:
         return u_cmd
 
 
+# Bank column -> how to read it from one point's parameters.
+_BANK_COLUMNS = {
+    "d0": lambda p: p.nominal_gap, "dt": lambda p: p.dt, "i0": lambda p: p.nominal_current,
+    "kp": lambda p: p.gains.kp, "kd": lambda p: p.gains.kd, "ki": lambda p: p.gains.ki,
+    "ka": lambda p: p.gains.ka, "imin": lambda p: p.current_min, "imax": lambda p: p.current_max,
+    "r": lambda p: p.resistance, "kc": lambda p: p.gains.kc, "umax": lambda p: p.voltage_limit,
+}
+
+
 class PIDBank:
     """Many :class:`CascadePID` evaluated together with numpy, same results bit for bit.
 
@@ -126,19 +135,15 @@ class PIDBank:
 
         self._np = np
         col = lambda f: np.array([f(p) for p in params], dtype=np.float64)  # noqa: E731
-        self.d0 = col(lambda p: p.nominal_gap)
-        self.dt = col(lambda p: p.dt)
-        self.i0 = col(lambda p: p.nominal_current)
-        self.kp = col(lambda p: p.gains.kp)
-        self.kd = col(lambda p: p.gains.kd)
-        self.ki = col(lambda p: p.gains.ki)
-        self.ka = col(lambda p: p.gains.ka)
-        self.imin = col(lambda p: p.current_min)
-        self.imax = col(lambda p: p.current_max)
-        self.r = col(lambda p: p.resistance)
-        self.kc = col(lambda p: p.gains.kc)
-        self.umax = col(lambda p: p.voltage_limit)
+        for name, get in _BANK_COLUMNS.items():
+            setattr(self, name, col(get))
         self.integral = np.zeros(len(params))
+        self.last_current_reference = self.i0.copy()  # A, limited i_ref of the last update
+
+    def set_params(self, index: int, params: PIDParams) -> None:
+        """Change one point's gains or limits, keeping its integral (run-time retuning)."""
+        for name, get in _BANK_COLUMNS.items():
+            getattr(self, name)[index] = get(params)
 
     def update(self, gap, gap_rate, accel, current):
         """Voltages of all points (numpy array) from per-point sensor arrays."""
@@ -147,6 +152,7 @@ class PIDBank:
         integ = self.integral + e * self.dt
         i_ref = self.i0 + self.kp * e + self.kd * gap_rate + self.ki * integ + self.ka * accel
         i_cmd = np.minimum(np.maximum(i_ref, self.imin), self.imax)
+        self.last_current_reference = i_cmd
         u = self.r * i_cmd + self.kc * (i_cmd - current)
         u_cmd = np.minimum(np.maximum(u, -self.umax), self.umax)
         high = (i_ref > self.imax) | (u > self.umax)

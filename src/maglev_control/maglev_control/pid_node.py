@@ -24,11 +24,13 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from maglev_common import topics
+from maglev_common.arrays import doubles, uint16s
 from maglev_common.counting import CountedPublisher, counts_text
 from maglev_common.qos import CONTROL_LOOP, LATCHED
 from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_control.answers import BankAnswer, ControlPointAnswer
 from maglev_control.gains import GAIN_KEYS, GainSet, load_gains
-from maglev_control.pid import CascadePID, Gains, PIDParams
+from maglev_control.pid import CascadePID, Gains, PIDBank, PIDParams
 from maglev_msgs.msg import ControlPoint, ControlVoltage, ControlVoltageBatch, SensorFrame, VehicleLayout
 
 KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
@@ -47,37 +49,6 @@ def gain_problem(name: str, value: object) -> str | None:
     return None
 
 
-class ControlPointAnswer:
-    """The voltage a control point gives for one frame, cached for repeats.
-
-    The simulator re-sends a frame while it waits for late joiners; the
-    controller must answer a repeat identically without integrating twice.
-    """
-
-    def __init__(self, controller: CascadePID, control_point_id: int) -> None:
-        self.controller = controller
-        self.control_point_id = control_point_id
-        self.last_step: int | None = None
-        self.voltage = math.nan
-        self.current_reference = math.nan
-        self.rejected = 0
-
-    def answer(self, frame: SensorFrame, index: int) -> bool:
-        """Update for ``frame``; False when its values are unusable (NaN)."""
-        if self.last_step is not None and frame.step == self.last_step:
-            return True
-        values = (frame.gap[index], frame.gap_rate[index], frame.acceleration[index], frame.current[index])
-        if not all(math.isfinite(v) for v in values):
-            self.rejected += 1
-            return False
-        if self.last_step is not None and frame.step < self.last_step:
-            self.controller.reset()  # the simulator started a new run
-        self.voltage = self.controller.update(*values)
-        self.current_reference = self.controller.last_current_reference
-        self.last_step = frame.step
-        return True
-
-
 class PidControllerNode(Node):
     """One control point: gains as parameters, the cascade law behind them.
 
@@ -91,6 +62,7 @@ class PidControllerNode(Node):
         super().__init__(name, namespace=topics.CONTROL_NAMESPACE)
         self.standalone = standalone
         self.state: ControlPointAnswer | None = None
+        self.on_params_changed = None  # a container's hook: keep its bank in step with these gains
         self._index = 0
         self.add_on_set_parameters_callback(self._on_set_parameters)
         if standalone:
@@ -153,6 +125,8 @@ class PidControllerNode(Node):
         if changes and self.state is not None:
             self.params = PIDParams.from_layout(self.point, self._gains(changes), self.params.dt)
             self.state.controller.set_params(self.params)
+            if self.on_params_changed is not None:
+                self.on_params_changed(self.params)
             self.get_logger().info(f"gains changed: {changes}")
         return SetParametersResult(successful=True)
 
@@ -201,6 +175,7 @@ class PidContainer(Node):
             description="'i/n': host the i-th of n equal contiguous slices of the chosen points"))
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
         self.children: list[PidControllerNode] = []
+        self.bank: BankAnswer | None = None
         self._batch = CountedPublisher(self.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP))
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
         self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP)
@@ -240,19 +215,20 @@ class PidContainer(Node):
             self.get_logger().error(str(error))
             request_stop(2, "bad configuration")
             return
-        for child in self.children:
+        self.bank = BankAnswer(PIDBank([child.params for child in self.children]),
+                               [child.point.id for child in self.children])
+        for row, child in enumerate(self.children):
+            child.on_params_changed = lambda params, row=row: self.bank.bank.set_params(row, params)
             self.executor.add_node(child)
         self.get_logger().info(f"hosting {len(self.children)} control points of {layout.vehicle}")
 
     def _on_frame(self, frame: SensorFrame) -> None:
-        if not self.children or self.children[-1].state is None:
+        if self.bank is None:
             return
-        answered = [child.state for child in self.children if child.answer(frame)]
+        self.bank.answer(frame)
         self._batch.publish(ControlVoltageBatch(
-            header=frame.header, step=frame.step,
-            control_point_ids=[state.control_point_id for state in answered],
-            voltage=[state.voltage for state in answered],
-            current_reference=[state.current_reference for state in answered]))
+            header=frame.header, step=frame.step, control_point_ids=uint16s(self.bank.answered_ids),
+            voltage=doubles(self.bank.voltage), current_reference=doubles(self.bank.current_reference)))
 
     def close(self) -> None:
         self.get_logger().info(f"published: {counts_text([self._batch])}")

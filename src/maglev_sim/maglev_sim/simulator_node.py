@@ -45,6 +45,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
 from maglev_common import topics
+from maglev_common.arrays import doubles
 from maglev_common.counting import CountedPublisher, counts_text, publish_counts
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING
 from maglev_common.runtime import StartupError, request_stop, run_nodes
@@ -77,13 +78,6 @@ def stamp(seconds: float) -> Time:
     """Simulation time as a ROS time stamp."""
     nanoseconds = int(round(seconds * 1e9))
     return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
-
-
-def doubles(values: np.ndarray) -> array:
-    """A float64 array field value, without a per-element Python loop."""
-    field = array("d")
-    field.frombytes(np.ascontiguousarray(values, dtype=np.float64).tobytes())
-    return field
 
 
 def layout_message(scenario: Scenario, sim: Simulation) -> VehicleLayout:
