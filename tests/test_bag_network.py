@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from ament_index_python.packages import get_package_share_directory
-from bagtools import info_counts
+from bagtools import info_counts, recoverable_counts
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from network import HS77, container_command, matched, simulator_command
@@ -108,10 +108,15 @@ def final_stamp_ns(steps: int) -> int:
     return (config.window_samples - 1 + updates * config.hop_samples) * 1_000_000
 
 
+def first_file(bag: Path) -> Path | None:
+    """The bag's first .mcap (rosbag2 names it after the directory), once the recorder created it."""
+    return next(iter(sorted(bag.glob("*_0.mcap"))), None)
+
+
 def last_messages(bag: Path, count: int = 2) -> dict[str, list]:
     """The last ``count`` decoded messages of each topic the recorder has flushed to disk so far."""
-    path = bag / "bag_0.mcap"
-    if not path.exists():
+    path = first_file(bag)
+    if path is None:
         return {}
     tails: dict[str, list] = {}
     scanned = ScanResult(path)
@@ -251,7 +256,7 @@ def test_bag_reads_back_with_mcap_and_rosbags_schemas_included(live_run: LiveRun
     ours = BagReader(live_run.bag)
     wanted = [t for t, info in ours.topics.items() if info.type.split("/")[0] in MAGLEV_TYPES]
     expected = Counter({t: ours.topics[t].message_count for t in wanted})
-    with open(live_run.bag / "bag_0.mcap", "rb") as stream:
+    with open(first_file(live_run.bag), "rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         schemas = reader.get_summary().schemas
         assert all(s.encoding == "ros2msg" and s.data for s in schemas.values())
@@ -270,7 +275,7 @@ def test_bag_reads_back_with_mcap_and_rosbags_schemas_included(live_run: LiveRun
 
 def test_decoded_values_equal_the_simulators_record(live_run: LiveRun) -> None:
     series = live_run.series
-    with open(live_run.bag / "bag_0.mcap", "rb") as stream:
+    with open(first_file(live_run.bag), "rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         for _s, _c, _m, frame in reader.iter_decoded_messages(topics=[topics.SENSORS]):
             assert np.array_equal(np.asarray(frame.gap), series["gap"][frame.step]), frame.step
@@ -325,3 +330,45 @@ def test_replayed_bag_reproduces_the_live_monitor(live_run: LiveRun, start, ros:
     monitor.wait_for_line(r"receiving vibration data from step 0 ", timeout=1)
     assert_same_status(live[topics.CDN_STATUS], status.snapshot())
     assert_same_alarms(live[topics.CDN_ALARM], alarms.snapshot())
+
+
+# ------------------------------------------------------------------ killed recorder
+def frames_on_disk(bag: Path) -> int:
+    path = first_file(bag)
+    return recoverable_counts(path)[topics.SENSORS] if path is not None else 0
+
+
+def assert_consecutive_frames(bag: Path) -> None:
+    """The sensor frames read back decode and run step by step (copies of step 0 aside)."""
+    steps = sorted({m.step for m in decoded(bag, (topics.SENSORS,))[topics.SENSORS]})
+    assert steps == list(range(steps[0], steps[-1] + 1)) and len(steps) > 100
+
+
+def test_killed_recorders_leave_readable_or_reindexable_bags_while_the_network_runs(start, tmp_path: Path) -> None:
+    """SIGTERM: the bag is closed properly; SIGKILL: ``reindex`` rebuilds it from what was flushed."""
+    terminated, killed = tmp_path / "terminated", tmp_path / "killed"
+    simulator = start(*simulator_command(HS77, 60.0))
+    recorders = {bag: start("ros2", "bag", "record", "-a", "-o", str(bag)) for bag in (terminated, killed)}
+    for recorder in recorders.values():
+        recorder.wait_for_line(subscribed_line(topics.SENSORS))
+    for k in range(CONTAINERS):
+        start(*container_command(k, CONTAINERS))
+    wait_until(lambda: frames_on_disk(killed) >= 500, timeout=60, interval=0.2, message="500 frames flushed")
+    assert recorders[terminated].stop(signal.SIGTERM) == 0, recorders[terminated].output
+    flushed = recoverable_counts(first_file(killed))
+    recorders[killed].stop(signal.SIGKILL)
+    assert simulator.popen.poll() is None, "the run ended before the recorders were killed"
+
+    code, info = run_to_end("ros2", "bag", "info", str(terminated))
+    assert code == 0 and info_counts(info)[topics.SENSORS] >= 500, info
+    assert_consecutive_frames(terminated)
+
+    code, info = run_to_end("ros2", "bag", "info", str(killed))
+    assert code == 1 and "reindex" in info and "Traceback" not in info, info
+    code, output = run_to_end("ros2", "bag", "reindex", str(killed))
+    assert code == 0 and "repaired" in output, output
+    code, info = run_to_end("ros2", "bag", "info", str(killed))
+    assert code == 0, info
+    recovered = info_counts(info)
+    assert all(recovered[t] >= n for t, n in flushed.items()), (flushed, recovered)
+    assert_consecutive_frames(killed)
