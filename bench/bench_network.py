@@ -6,7 +6,7 @@ Prints and writes ``bench/results/network.json``:
   (Float64MultiArray of 60 doubles, EventsExecutor on both sides);
 - lockstep real-time factor (simulated s per wall s, start-up excluded) of
   ``ls20`` and ``hs77`` at 1 kHz control with every PID node over DDS, hosted
-  in two ``pid_container`` processes;
+  in one ``pid_container`` process (and, for hs77, in two);
 - real-time mode on ``hs77``: share of voltages that arrived late.
 
 Run from a shell with the workspace environment (``./dev shell`` or
@@ -88,13 +88,13 @@ def ping_pong(round_trips: int = 2000) -> dict[str, float]:
     return {"median_us": statistics.median(times), "p99_us": times[int(0.99 * len(times))]}
 
 
-def network_run(scenario: str, duration: float, mode: str = "lockstep") -> dict[str, float]:
-    """Run simulator + two PID containers; the simulator's own steady real-time factor."""
+def network_run(scenario: str, duration: float, mode: str = "lockstep", processes: int = 1) -> dict[str, float]:
+    """Run simulator + PID containers; the simulator's own steady real-time factor."""
     containers = [
         subprocess.Popen(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
-                          "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/2"],
+                          "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{processes}"],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        for k in range(2)
+        for k in range(processes)
     ]
     try:
         finished = subprocess.run(
@@ -122,6 +122,7 @@ def main() -> int:
         "ping_pong_60_doubles": ping_pong(),
         "lockstep_ls20": network_run("ls20_german_high_80kmh", 5.0),
         "lockstep_hs77": network_run("hs77_harmonic_600kmh", 5.0),
+        "lockstep_hs77_two_containers": network_run("hs77_harmonic_600kmh", 5.0, processes=2),
         "realtime_hs77": network_run("hs77_harmonic_600kmh", 5.0, mode="realtime"),
     }
     print(json.dumps(results, indent=2))

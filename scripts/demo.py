@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
+import os
 import re
 import signal
 import subprocess
@@ -20,6 +21,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
+DEMO_DOMAINS = range(150, 200)  # above the test runs' ids; Fast DDS allows up to 232
 # What an operator wants to see from the launch output; the rest goes to launch.log.
 SHOWN = re.compile(
     r"maglev\.simulator\]: (?!control point \d+ \S+ ready)|\[maglev\.monitor\]: .*(rose|fell|CDN|CRITICAL|WARNING)"
@@ -34,9 +36,14 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     return parser.parse_args(argv)
 
 
+# The monitor's window and hop in the demo (also given to the offline analysis, so both agree).
+WINDOW_S, HOP_S = 4.0, 1.0
+
+
 def run_launch(scenario: str, bag: Path, log_path: Path) -> int:
     """The network until the simulator finishes; filtered output shown, all of it logged."""
-    command = ["ros2", "launch", "maglev_bringup", "demo.launch.yaml", f"scenario:={scenario}", f"bag:={bag}"]
+    command = ["ros2", "launch", "maglev_bringup", "demo.launch.yaml", f"scenario:={scenario}", f"bag:={bag}",
+               f"window:={WINDOW_S}", f"hop:={HOP_S}"]
     with log_path.open("w", encoding="utf-8") as log:
         launch = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
         try:
@@ -50,7 +57,8 @@ def run_launch(scenario: str, bag: Path, log_path: Path) -> int:
 
 
 def analyse(bag: Path, outdir: Path) -> int:
-    return subprocess.run(["ros2", "run", "maglev_monitor", "analyze", str(bag), "-o", str(outdir)]).returncode
+    return subprocess.run(["ros2", "run", "maglev_monitor", "analyze", str(bag), "-o", str(outdir),
+                           "--window", str(WINDOW_S), "--hop", str(HOP_S)]).returncode
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -59,7 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     outdir = (options.output or ROOT / "results" / f"demo-{stamp}").resolve()
     outdir.mkdir(parents=True, exist_ok=True)
     bag, analysis = outdir / "bag", outdir / "analysis"
-    print(f"[demo] scenario {options.scenario}; network log in {outdir / 'launch.log'}", flush=True)
+    # A graph of its own unless the user chose one: other ROS nodes on this host must not join the run.
+    os.environ.setdefault("ROS_DOMAIN_ID", str(DEMO_DOMAINS.start + os.getpid() % len(DEMO_DOMAINS)))
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    print(f"[demo] scenario {options.scenario}, ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (export it to watch "
+          f"with ros2 topic echo); network log in {outdir / 'launch.log'}", flush=True)
     status = run_launch(options.scenario, bag, outdir / "launch.log")
     if status != 0 or not (bag / "metadata.yaml").is_file():
         print(f"[demo] the network run failed (launch exit {status}); see {outdir / 'launch.log'}", file=sys.stderr)
@@ -69,7 +81,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[demo] the offline analysis of {bag} failed", file=sys.stderr)
         return 1
     summary = json.loads((analysis / "summary.json").read_text())
-    print(f"[demo] max CDN {summary.get('max_cdn')} at t = {summary.get('max_cdn_time')} s")
+    peak, changes = summary["max_cdn"], [c for c in summary["alarm_changes"] if c["source"].lower() == "cdn"]
+    if peak is None:
+        print("[demo] no window gave a valid CDN")
+    else:
+        print(f"[demo] max CDN {peak['value']:.3f} ({peak['level']}) in the window ending at {peak['time_s']:.1f} s; "
+              f"{len(changes)} CDN level changes")
     print(f"[demo] bag:   {bag}")
     print(f"[demo] plots: {analysis} ({', '.join(sorted(p.name for p in analysis.glob('*.png')))})")
     return 0

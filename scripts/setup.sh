@@ -85,7 +85,8 @@ BUILD_HASH="$REQ_HASH-$(tree_hash src ros_ws/colcon_defaults.yaml)"
 if ! up_to_date colcon "$BUILD_HASH" || [[ ! -f "$ROOT/ros_ws/install/local_setup.bash" ]]; then
   # shellcheck source=scripts/env.sh
   MAGLEV_ENV_SKIP_WORKSPACE=1 source "$ROOT/scripts/env.sh"
-  (cd "$ROOT/ros_ws" && COLCON_DEFAULTS_FILE="$ROOT/ros_ws/colcon_defaults.yaml" colcon build \
+  # byte-compiling on: setuptools otherwise warns on stderr, which colcon echoes in full
+  (cd "$ROOT/ros_ws" && env -u PYTHONDONTWRITEBYTECODE COLCON_DEFAULTS_FILE="$ROOT/ros_ws/colcon_defaults.yaml" colcon build \
     --cmake-args -DPython3_EXECUTABLE="$VENV/bin/python" -DBUILD_TESTING=OFF)
   for package in "$ROOT"/src/*/package.xml; do
     package="$(basename "$(dirname "$package")")"
