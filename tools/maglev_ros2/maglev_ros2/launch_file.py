@@ -153,9 +153,19 @@ def _read(path: Path) -> list[Any]:
     return actions
 
 
+@dataclass
+class _Parse:
+    """What every action handler of one file works on."""
+
+    description: LaunchDescription
+    context: _Context
+    pending: dict[str, str]  # launch arguments given but not yet declared by an ``arg``
+    top_level: bool
+
+
 def _load_into(description: LaunchDescription, path: Path, arguments: dict[str, str], top_level: bool) -> None:
     context = _Context(path, {})
-    pending = dict(arguments)
+    parse = _Parse(description, context, dict(arguments), top_level)
     for index, action in enumerate(_read(path)):
         where = f"launch[{index}]"
         if not isinstance(action, _Mapping) or len(action) != 1:
@@ -171,9 +181,9 @@ def _load_into(description: LaunchDescription, path: Path, arguments: dict[str, 
         handler = _ACTIONS.get(kind)
         if handler is None:
             raise context.error(line, where, f"unknown action '{kind}'; known: {', '.join(sorted(_ACTIONS))}")
-        handler(description, context, body, f"{where}.{kind}", pending, top_level)
-    if top_level and pending:
-        unknown = ", ".join(sorted(pending))
+        handler(parse, body, f"{where}.{kind}")
+    if top_level and parse.pending:
+        unknown = ", ".join(sorted(parse.pending))
         raise LaunchFileError(path, None, "arguments", f"unknown launch argument(s): {unknown}")
 
 
@@ -198,62 +208,38 @@ def _check_keys(context: _Context, body: _Mapping, allowed: set[str], where: str
             )
 
 
-def _arg(
-    description: LaunchDescription,
-    context: _Context,
-    body: _Mapping,
-    where: str,
-    pending: dict[str, str],
-    top_level: bool,
-) -> None:
+def _arg(parse: _Parse, body: _Mapping, where: str) -> None:
+    description, context = parse.description, parse.context
     _check_keys(context, body, {"name", "default", "description"}, where)
     name = str(_require(context, body, "name", where))
     default = _optional(context, body, "default", where)
-    if name in pending:
-        value = pending.pop(name)
+    if name in parse.pending:
+        value = parse.pending.pop(name)
     elif default is not None:
         value = str(default)
     else:
         raise context.error(body.line, where, f"launch argument '{name}' has no default; give it as {name}:=<value>")
     context.variables[name] = value
-    if top_level:
+    if parse.top_level:
         description.arguments.append(
             LaunchArgument(name, None if default is None else str(default), str(body.get("description", "")))
         )
 
 
-def _let(
-    description: LaunchDescription,
-    context: _Context,
-    body: _Mapping,
-    where: str,
-    pending: dict[str, str],
-    top_level: bool,
-) -> None:
+def _let(parse: _Parse, body: _Mapping, where: str) -> None:
+    context = parse.context
     _check_keys(context, body, {"name", "value"}, where)
     context.variables[str(_require(context, body, "name", where))] = str(_require(context, body, "value", where))
 
 
-def _set_env(
-    description: LaunchDescription,
-    context: _Context,
-    body: _Mapping,
-    where: str,
-    pending: dict[str, str],
-    top_level: bool,
-) -> None:
+def _set_env(parse: _Parse, body: _Mapping, where: str) -> None:
+    description, context = parse.description, parse.context
     _check_keys(context, body, {"name", "value"}, where)
     description.environment[str(_require(context, body, "name", where))] = str(_require(context, body, "value", where))
 
 
-def _include(
-    description: LaunchDescription,
-    context: _Context,
-    body: _Mapping,
-    where: str,
-    pending: dict[str, str],
-    top_level: bool,
-) -> None:
+def _include(parse: _Parse, body: _Mapping, where: str) -> None:
+    context = parse.context
     _check_keys(context, body, {"file", "arg"}, where)
     target = Path(str(_require(context, body, "file", where)))
     if not target.is_absolute():
@@ -266,7 +252,7 @@ def _include(
         included_args[str(_require(context, item, "name", item_where))] = str(
             _require(context, item, "value", item_where)
         )
-    _load_into(description, target, included_args, top_level=False)
+    _load_into(parse.description, target, included_args, top_level=False)
 
 
 def _parameter_arguments(context: _Context, body: _Mapping, where: str) -> list[str]:
@@ -319,14 +305,8 @@ def _remap_arguments(context: _Context, body: _Mapping, where: str) -> list[str]
     return result
 
 
-def _node(
-    description: LaunchDescription,
-    context: _Context,
-    body: _Mapping,
-    where: str,
-    pending: dict[str, str],
-    top_level: bool,
-) -> None:
+def _node(parse: _Parse, body: _Mapping, where: str) -> None:
+    description, context = parse.description, parse.context
     _check_keys(context, body, NODE_KEYS, where)
     package = str(_require(context, body, "pkg", where))
     executable = str(_require(context, body, "exec", where))
