@@ -322,8 +322,8 @@ def test_replayed_bag_reproduces_the_live_monitor(live_run: LiveRun, start, ros:
     alarms = ros.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
     monitor = start(*monitor_command())
     matched(ros, topics.CDN_STATUS)
-    player = start("ros2", "run", "maglev_bag", "player", "--ros-args", "-p", f"bag:={live_run.bag}",
-                   "-p", f"topics:=[{','.join(REPLAYED)}]", "-p", "wait_for_subscribers:=true", "-p", "fast:=true")
+    player = start("ros2", "bag", "play", str(live_run.bag), "--topics", *REPLAYED, "--wait-for-subscribers",
+                   "--fast")
     assert player.wait(timeout=60) == 0, player.output
     wait_until(lambda: len(status.snapshot()) >= len(live[topics.CDN_STATUS])
                and len(alarms.snapshot()) >= len(live[topics.CDN_ALARM]), timeout=30, message="the replay's results")

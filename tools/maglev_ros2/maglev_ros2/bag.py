@@ -92,6 +92,8 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
                       help="Sleep duration before play (each loop), in seconds")
     play.add_argument("-m", "--remap", nargs="+", default=[], metavar="OLD:=NEW",
                       help="list of topics to be remapped: in the form 'old_topic1:=new_topic1 ...'")
+    play.add_argument("--wait-for-subscribers", action="store_true",
+                      help="Hold playback until every replayed topic has a subscriber, so none misses the start")
     play.set_defaults(handler=bag_play)
 
 
@@ -116,7 +118,8 @@ def play_arguments(options: argparse.Namespace) -> list[str]:
     """The player's --ros-args for a ``ros2 bag play`` command line; remaps become ROS remap rules."""
     args = [*_param("bag", options.bag_path), *_param("rate", options.rate), *_param("fast", options.fast),
             *_param("loop", options.loop), *_param("clock", float(options.clock)),
-            *_param("start_offset", float(options.start_offset)), *_param("delay", float(options.delay))]
+            *_param("start_offset", float(options.start_offset)), *_param("delay", float(options.delay)),
+            *_param("wait_for_subscribers", options.wait_for_subscribers)]
     if options.topics:
         args += _param("topics", list(options.topics))
     for rule in options.remap:
