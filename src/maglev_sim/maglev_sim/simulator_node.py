@@ -109,6 +109,7 @@ class ReplyBook:
         self.n = n_points
         self.voltage = initial_voltage.astype(np.float64).copy()
         self.voltage_step = np.full(n_points, -1, dtype=np.int64)  # frame the held voltage answers
+        self.reply_step = np.full(n_points, -1, dtype=np.int64)  # latest frame each point answered at all
         self.answered = np.zeros(n_points, dtype=bool)
         self.last_answer_wall = np.full(n_points, time.monotonic())
         self.counts = {"replies": 0, "stale": 0, "late": 0, "rejected_nan": 0, "rejected_unknown": 0}
@@ -126,6 +127,7 @@ class ReplyBook:
                 self.counts["rejected_nan"] += 1
             else:
                 self.last_answer_wall[point] = now
+                self.reply_step[point] = max(self.reply_step[point], step)
                 if step != current_step:
                     self.counts["stale"] += 1
                 else:
@@ -149,6 +151,7 @@ class SimulatorNode(Node):
         self.standby = make_bank(self.sim.layout, self.scenario.gains)
         self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
         self.faulted = np.zeros(self.sim.n_cp, dtype=bool)
+        self.fault_step = np.zeros(self.sim.n_cp, dtype=np.int64)  # step at which each point was faulted
         self.names = [c.name for c in self.sim.layout]
         self.body_names = [b.name for b in self.scenario.model.bodies]
         self.body_kinds = [body_kind(name) for name in self.body_names]
@@ -266,7 +269,9 @@ class SimulatorNode(Node):
         if self.finished:
             return
         self.book.take(step, self.sim.step, pairs)
-        rejoined = np.flatnonzero(self.faulted & self.book.answered)
+        # Any answer to a frame sent since the fault counts: a restarted node is usually a
+        # step behind while the others keep the run going without it.
+        rejoined = np.flatnonzero(self.faulted & (self.book.reply_step >= self.fault_step))
         for point in rejoined:
             self.faulted[point] = False
             text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
@@ -346,6 +351,7 @@ class SimulatorNode(Node):
     def _fault(self, points: np.ndarray, waited: float) -> None:
         for point in points:
             self.faulted[point] = True
+            self.fault_step[point] = self.sim.step
             text = (f"control point {point} {self.names[point]} did not answer for {waited:.2f} s: "
                     "hot-standby controller drives its coil")
             self.get_logger().error(text)
