@@ -1,6 +1,6 @@
 """System tests of the bag tools on the whole network: record, read back, replay, recover.
 
-One lockstep ``hs77`` run (simulator, two PID containers, a monitor with
+One lockstep ``hs77`` run (simulator, a PID container, a monitor with
 short windows) is recorded with ``ros2 bag record -a``; the module's tests
 check that bag against what the nodes said they published, read it with
 two independent readers (``mcap`` + ``mcap_ros2``, ``rosbags``), compare its
@@ -53,7 +53,9 @@ WINDOW, HOP = 1.0, 0.25  # s, monitor timing short enough for several updates in
 RESEND_PERIOD = 0.25  # s, the simulator's default re-send period of a frame still waiting
 DIAGNOSTICS_PERIOD = 1.0  # s, the simulator's /diagnostics timer
 MATCH_MARGIN = 0.1  # s from the recorder's "Subscribed" line until its reader has matched (same host)
-CONTAINERS = 2
+# One container: a second writer joining a topic the recorder already reads can take
+# seconds to match here, and its answers of that time would be missing from the bag.
+CONTAINERS = 1
 FRAME_TOPICS = (topics.SENSORS, topics.BODY_ACCELERATIONS, topics.MAGNET_FORCES)
 SIMULATOR_TOPICS = (*FRAME_TOPICS, topics.CLOCK, topics.LAYOUT, topics.EVENTS, topics.DIAGNOSTICS)
 MONITOR_TOPICS = (topics.DN, topics.CDN_STATUS, topics.CDN_ALARM)
@@ -170,12 +172,13 @@ def live_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveRun]:
         subscribed = {t: log_time(recorder.wait_for_line(subscribed_line(t))) for t in SIMULATOR_TOPICS
                       + MONITOR_TOPICS}
         processes[2].wait_for_line(r"receiving vibration data from step 0 ")
-        # The first container's answers to the re-sent frame 0 may precede the recorder's
-        # subscription to its topic; the second starts once it exists, so the run's answers all count.
+        # The container's answers to the re-sent frame 0 may precede the recorder's
+        # subscription to its topic (bounded below); any further one starts once it exists.
         first = start(container_command(0, CONTAINERS))
         hosting = log_time(first.wait_for_line("hosting"))
         subscribed[topics.VOLTAGE_BATCH] = log_time(recorder.wait_for_line(subscribed_line(topics.VOLTAGE_BATCH)))
-        start(container_command(1, CONTAINERS))
+        for index in range(1, CONTAINERS):
+            start(container_command(index, CONTAINERS))
         assert simulator.wait(timeout=120) == 0, simulator.output
         counts = published(simulator.output)
         steps = int(round(DURATION / 1e-3))
