@@ -35,10 +35,12 @@ def containers(start, count: int, *extra: str) -> list[RosProcess]:
 
 
 def matched(ros: RosTestNode, topic: str) -> None:
-    """Wait until the test node has discovered a publisher of ``topic``.
+    """Wait until the test node's reader of ``topic`` is connected to a publisher.
 
-    The simulator holds step 0 until its controllers answer, so starting it
-    first and the controllers after this guarantees the test sees the run
-    from its first message.
+    Discovering a publisher is not enough: matching the two endpoints can
+    take seconds more here, and what is published meanwhile is lost to the
+    reader. The simulator holds step 0 until its controllers answer, so
+    starting it first and the controllers after this guarantees the test sees
+    the run from its first message.
     """
-    wait_until(lambda: ros.node.count_publishers(topic) > 0, timeout=30.0, message=f"a publisher of {topic}")
+    wait_until(lambda: ros.matched_publishers(topic) > 0, timeout=30.0, message=f"a matched publisher of {topic}")

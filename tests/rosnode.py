@@ -50,6 +50,7 @@ class RosTestNode:
         self.context = rclpy.Context()
         rclpy.init(context=self.context)
         self.node = Node(name, context=self.context)
+        self.subscriptions: dict[str, object] = {}
         self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
@@ -64,8 +65,13 @@ class RosTestNode:
 
     def listen(self, message_type: type, topic: str, qos: QoSProfile) -> Inbox:
         inbox = Inbox()
-        self.node.create_subscription(message_type, topic, inbox.put, qos)
+        self.subscriptions[topic] = self.node.create_subscription(message_type, topic, inbox.put, qos)
         return inbox
+
+    def matched_publishers(self, topic: str) -> int:
+        """Publishers this node's reader of ``topic`` is connected to (not merely discovered)."""
+        subscription = self.subscriptions.get(topic)
+        return subscription.get_publisher_count() if subscription is not None else self.node.count_publishers(topic)
 
     def close(self) -> None:
         self.executor.shutdown(timeout_sec=2.0)

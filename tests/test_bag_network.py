@@ -56,6 +56,10 @@ MATCH_MARGIN = 0.1  # s from the recorder's "Subscribed" line until its reader h
 # One container: a second writer joining a topic the recorder already reads can take
 # seconds to match here, and its answers of that time would be missing from the bag.
 CONTAINERS = 1
+# Matched readers the simulator waits for before frame 0: recorder and monitor on the vibration,
+# recorder and container on the frames, recorder on the clock.
+AWAITED_READERS = (f"{topics.BODY_ACCELERATIONS}:2", f"{topics.MAGNET_FORCES}:2", f"{topics.SENSORS}:2",
+                   f"{topics.CLOCK}:1", f"{topics.DIAGNOSTICS}:1")
 FRAME_TOPICS = (topics.SENSORS, topics.BODY_ACCELERATIONS, topics.MAGNET_FORCES)
 SIMULATOR_TOPICS = (*FRAME_TOPICS, topics.CLOCK, topics.LAYOUT, topics.EVENTS, topics.DIAGNOSTICS)
 MONITOR_TOPICS = (topics.DN, topics.CDN_STATUS, topics.CDN_ALARM)
@@ -165,29 +169,32 @@ def live_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveRun]:
         return processes[-1]
 
     try:
-        simulator = start(simulator_command(HS77, DURATION, f"record_path:={record}"))
         recorder = start(["ros2", "bag", "record", "-a", "-o", str(bag)])
-        start(monitor_command())
+        monitor = start(monitor_command())
+        # The containers' voltage topic exists before the run, so the recorder has matched
+        # it by the time the first answer is sent (matching a writer can take seconds here).
+        containers = [start(container_command(k, CONTAINERS)) for k in range(CONTAINERS)]
+        subscribed = {topics.VOLTAGE_BATCH: log_time(recorder.wait_for_line(subscribed_line(topics.VOLTAGE_BATCH)))}
+        for topic in (topics.VOLTAGE_BATCH, *MONITOR_TOPICS):  # connected, not just subscribed, before the run
+            recorder.wait_for_line(rf"Matched \d+ publisher\(s\) on topic '{re.escape(topic)}'")
+        # The simulator holds frame 0 until the monitor and the recorder read its vibration topics.
+        simulator = start(simulator_command(
+            HS77, DURATION, f"record_path:={record}",
+            "wait_for_subscribers:=[" + ", ".join(f"'{entry}'" for entry in AWAITED_READERS) + "]"))
         first_frame = log_time(simulator.wait_for_line(r"\[maglev\.simulator\]: .*lockstep"))
-        subscribed = {t: log_time(recorder.wait_for_line(subscribed_line(t))) for t in SIMULATOR_TOPICS
-                      + MONITOR_TOPICS}
-        processes[2].wait_for_line(r"receiving vibration data from step 0 ")
-        # The container's answers to the re-sent frame 0 may precede the recorder's
-        # subscription to its topic (bounded below); any further one starts once it exists.
-        first = start(container_command(0, CONTAINERS))
-        hosting = log_time(first.wait_for_line("hosting"))
-        subscribed[topics.VOLTAGE_BATCH] = log_time(recorder.wait_for_line(subscribed_line(topics.VOLTAGE_BATCH)))
-        for index in range(1, CONTAINERS):
-            start(container_command(index, CONTAINERS))
+        subscribed.update({t: log_time(recorder.wait_for_line(subscribed_line(t)))
+                           for t in SIMULATOR_TOPICS + MONITOR_TOPICS})
+        monitor.wait_for_line(r"receiving vibration data from step 0 ")
+        hosting = log_time(containers[0].wait_for_line("hosting"))
         assert simulator.wait(timeout=120) == 0, simulator.output
         counts = published(simulator.output)
         steps = int(round(DURATION / 1e-3))
         wait_until(lambda: run_recorded(bag, steps), timeout=30, interval=0.5,
                    message="every publisher's last message in the bag")
-        for process in reversed(processes[2:]):  # containers, monitor: idle now
+        for process in (*containers, monitor):  # idle now
             assert process.stop() == 0, process.output
-            if "pid_container" in process.command:
-                counts += published(process.output)
+        for container in containers:
+            counts += published(container.output)
         assert recorder.stop(signal.SIGINT) == 0, recorder.output
     finally:
         for process in reversed(processes):
@@ -325,6 +332,7 @@ def test_replayed_bag_reproduces_the_live_monitor(live_run: LiveRun, start, ros:
     alarms = ros.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
     monitor = start(*monitor_command())
     matched(ros, topics.CDN_STATUS)
+    matched(ros, topics.CDN_ALARM)
     player = start("ros2", "bag", "play", str(live_run.bag), "--topics", *REPLAYED, "--wait-for-subscribers",
                    "--fast")
     assert player.wait(timeout=60) == 0, player.output

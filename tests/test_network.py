@@ -127,7 +127,8 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
     clock = ros.listen(Clock, topics.CLOCK, MONITORING)
     replacement = None
     try:
-        simulator = start(*simulator_command(LS20, 6.0, f"controller_timeout:={timeout}"))
+        # Long enough that the replacement (start-up plus discovery: seconds) joins a running run.
+        simulator = start(*simulator_command(LS20, 120.0, f"controller_timeout:={timeout}"))
         matched(ros, topics.EVENTS)
         clock.wait_for(lambda m: m.clock.sec >= 1, timeout=60)
         victim.popen.send_signal(signal.SIGKILL)
@@ -149,10 +150,8 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         for point in range(10, 20):
             events.wait_for(lambda e, p=point: e.kind == SimulationEvent.CONTROLLER_REJOINED
                             and e.control_point_id == p, timeout=30)
-        assert simulator.wait(timeout=120) == 0
-        finished = events.wait_for(lambda e: e.kind == SimulationEvent.RUN_FINISHED, timeout=10)
-        assert "duration reached" in finished.text
-        assert survivors.popen.poll() is None
+        assert survivors.popen.poll() is None and simulator.popen.poll() is None
+        assert simulator.stop(signal.SIGINT) == 0
     finally:
         for process in (survivors, victim, replacement):
             if process is not None:

@@ -58,6 +58,7 @@ class Recorder(Node):
         except BagError as error:
             raise StartupError(str(error)) from None
         self._recorded: dict[str, object] = {}
+        self._matched: dict[str, int] = {}
         self._skipped: set[str] = set()
         self._closed = False
         self.create_timer(polling, self._discover)
@@ -77,12 +78,25 @@ class Recorder(Node):
 
     def _discover(self) -> None:
         """Subscribe to every wanted topic that has publishers and is not recorded yet."""
+        self._report_matches()
         for topic, types in self.get_topic_names_and_types():
             if topic in self._recorded or topic in self._skipped or not self._wanted(topic):
                 continue
             publishers = self.get_publishers_info_by_topic(topic)
             if publishers:
                 self._subscribe(topic, types[0], publishers)
+
+    def _report_matches(self) -> None:
+        """Log when a recorded topic's reader connects to more publishers.
+
+        A subscription exists before it is connected; only from the match on does
+        a publisher's traffic reach the bag, so this is the line to wait for.
+        """
+        for topic, subscription in self._recorded.items():
+            count = subscription.get_publisher_count()
+            if count > self._matched.get(topic, 0):
+                self.get_logger().info(f"Matched {count} publisher(s) on topic '{topic}'")
+            self._matched[topic] = count
 
     def _subscribe(self, topic: str, type_name: str, publishers: Sequence[object]) -> None:
         try:

@@ -38,4 +38,5 @@ launch:
     on_exit: shutdown
     param:
     - {name: scenario, value: $(var scenario)}
-    - {name: wait_for_subscribers, value: 2}
+    - name: wait_for_subscribers  # monitor and recorder on the vibration, recorder on frames and clock
+      value: [/maglev/body_accelerations:2, /maglev/magnet_forces:2, /maglev/sensors:2, /clock:1]

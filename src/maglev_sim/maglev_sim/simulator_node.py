@@ -170,8 +170,8 @@ class SimulatorNode(Node):
             f"{self.sim.control_period * 1e3:g} ms, {self.mode}")
         self.progress_steps = max(1, round(float(self.get_parameter("progress_period").value)
                                            / self.sim.control_period))
-        self.awaited_subscribers = int(self.get_parameter("wait_for_subscribers").value)
-        if self.awaited_subscribers <= 0:
+        self.awaited_readers = self._awaited_readers()
+        if not self.awaited_readers:
             self._publish_frame()
         # Step 0 is always lockstep: a run starts once every controller has answered.
         self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
@@ -190,9 +190,9 @@ class SimulatorNode(Node):
         declare("resend_period", 0.25, ParameterDescriptor(
             description="s (wall) between re-sends of a frame still waiting for answers (lockstep)"))
         declare("progress_period", 2.0, ParameterDescriptor(description="s of simulated time between progress logs"))
-        declare("wait_for_subscribers", 0, ParameterDescriptor(
-            description="hold step 0 until this many subscribers (monitor, recorder) read the vibration "
-                        "topics, so they see the whole run"))
+        declare("wait_for_subscribers", [""], ParameterDescriptor(
+            description="'topic:count' entries: hold frame 0 until each topic has that many matched readers "
+                        "(a monitor, a recorder), so they see the whole run"))
         declare("record_path", "", ParameterDescriptor(
             description="if set, write the run's time series (npz, same keys as the in-process runner) here"))
 
@@ -327,14 +327,26 @@ class SimulatorNode(Node):
             self.last_send_wall = now
             self._send(self.frame)
 
+    def _awaited_readers(self) -> dict[CountedPublisher, int]:
+        """The ``wait_for_subscribers`` entries as publisher -> matched readers required."""
+        publishers = {p.topic_name: p for p in self.counted}
+        awaited = {}
+        for entry in (e for e in self.get_parameter("wait_for_subscribers").value if e):
+            topic, _, count = entry.rpartition(":")
+            if topic not in publishers or not count.isdigit() or int(count) < 1:
+                raise StartupError(f"parameter 'wait_for_subscribers': '{entry}' is not 'topic:count' with a topic "
+                                   f"this node publishes ({', '.join(sorted(publishers))}) and a count >= 1")
+            awaited[publishers[topic]] = int(count)
+        return awaited
+
     def _start_when_subscribed(self, now: float) -> None:
-        """Publish frame 0 once the awaited subscribers are matched (or give up waiting)."""
-        matched = min(self.body_publisher.get_subscription_count(), self.force_publisher.get_subscription_count())
+        """Publish frame 0 once the awaited readers are matched (or give up waiting)."""
+        missing = {p.topic_name: n for p, n in self.awaited_readers.items() if p.get_subscription_count() < n}
         waited = now - self.started_wall
-        if matched >= self.awaited_subscribers or waited >= float(self.get_parameter("startup_timeout").value):
-            if matched < self.awaited_subscribers:
-                self.get_logger().warning(f"only {matched} of {self.awaited_subscribers} vibration subscribers "
-                                          f"after {waited:.1f} s: starting anyway")
+        if not missing or waited >= float(self.get_parameter("startup_timeout").value):
+            if missing:
+                self.get_logger().warning(f"after {waited:.1f} s still waiting for readers of {missing}: "
+                                          "starting anyway")
             self._publish_frame()
 
     def _realtime_tick(self) -> None:
@@ -379,6 +391,8 @@ class SimulatorNode(Node):
 
     # ------------------------------------------------------------ health
     def _publish_diagnostics(self) -> None:
+        if self.frame is None:
+            return  # not started: frame 0 waits for its readers, and so do the reports
         faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]
         level, message = DiagnosticStatus.OK, "running"
         if self.sim.events:
