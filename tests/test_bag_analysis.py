@@ -11,6 +11,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from pathlib import Path
 
 import pytest
@@ -60,8 +61,10 @@ def record_run(start, folder: Path) -> Path:
         # The lockstep simulator re-sends step 0 until the controllers answer: start them only when the
         # monitor and the recorder receive it, so both hold the run from its first step.
         monitor.wait_for_line(r"receiving vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
-        for topic in NEEDED:
-            recorder.wait_for_line(f"Subscribed to topic '{topic}'", timeout=30)
+        for topic in NEEDED:  # connected, not just subscribed: matching can take seconds here
+            recorder.wait_for_line(rf"Matched \d+ publisher\(s\) on topic '{re.escape(topic)}'", timeout=30)
+        wait_until(lambda: listener.matched_publishers(topics.CDN_STATUS) > 0, timeout=30,
+                   message="the listener connected to the monitor")
         for k in range(2):
             start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
         assert simulator.wait(timeout=60) == 0, simulator.output
