@@ -25,6 +25,7 @@ import numpy as np
 
 from . import kernel
 from .magnets import CoilParameters, build_coils, current_for_force
+from .track import TrackTable
 from .vehicle import VehicleModel
 
 __all__ = [
@@ -127,20 +128,10 @@ _EVENT_KINDS = {kernel.STATUS_CONTACT: "contact", kernel.STATUS_LOST: "levitatio
                 kernel.STATUS_NONFINITE: "nonfinite"}
 
 
-def smooth_table(x_start: float = -1.0e3, x_end: float = 1.0e3):
+def smooth_table(x_start: float = -1.0e3, x_end: float = 1.0e3) -> TrackTable:
     """Track table of a perfectly smooth track (zeros), for statics and tests."""
     z = np.zeros((2, 2))
-    return _Table(x_start, x_end - x_start, z, z, z, z)
-
-
-@dataclass(frozen=True)
-class _Table:
-    x0: float
-    dx: float
-    vertical: np.ndarray
-    vertical_slope: np.ndarray
-    lateral: np.ndarray
-    lateral_slope: np.ndarray
+    return TrackTable(x_start, x_end - x_start, z, z, z, z)
 
 
 @dataclass
