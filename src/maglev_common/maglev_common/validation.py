@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +57,31 @@ def load_yaml_file(path: str | Path) -> dict[str, Any]:
     except OSError as exc:
         raise ConfigError(str(path), "<file>", f"cannot read: {exc.strerror or exc}") from exc
     return parse_yaml_text(text, str(path))
+
+
+def packaged_names(package: str, folder: str) -> list[str]:
+    """Names of the YAML files a package ships in ``folder`` (without ``.yaml``)."""
+    return sorted(p.name[:-5] for p in (resources.files(package) / folder).iterdir() if p.name.endswith(".yaml"))
+
+
+def load_named_yaml(package: str, folder: str, name_or_path: str | Path, base_dir: Path | None,
+                    field: str, noun: str) -> tuple[dict[str, Any], str]:
+    """(data, source) of a packaged file by name (``hs77``) or of a YAML path.
+
+    A bare name is looked up in the package's ``folder``; anything else is a
+    path, relative ones resolved against ``base_dir`` (e.g. a scenario's folder).
+    """
+    text = str(name_or_path)
+    if not text.endswith((".yaml", ".yml")) and "/" not in text:
+        resource = resources.files(package) / folder / f"{text}.yaml"
+        if not resource.is_file():
+            raise ConfigError(text, field, f"unknown {noun}; available: {packaged_names(package, folder)}")
+        source = f"{folder}/{text}.yaml"
+        return parse_yaml_text(resource.read_text(encoding="utf-8"), source), source
+    path = Path(text)
+    if not path.is_absolute() and base_dir is not None:
+        path = base_dir / path
+    return load_yaml_file(path), str(path)
 
 
 def parse_yaml_text(text: str, source: str) -> dict[str, Any]:

@@ -21,11 +21,10 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
+from maglev_common.validation import ConfigError, Fields, load_named_yaml, packaged_names
 
 from .pid import CascadePID, Gains, PIDBank, PIDParams
 
@@ -61,23 +60,13 @@ class GainSet:
 
 def available_gains() -> list[str]:
     """Names of the packaged gain sets."""
-    folder = resources.files("maglev_control") / "gains"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return packaged_names("maglev_control", "gains")
 
 
 def load_gains(name_or_path: str | Path, base_dir: Path | None = None) -> GainSet:
     """Load a gain set by packaged name or path (relative to ``base_dir``)."""
-    text = str(name_or_path)
-    if not text.endswith((".yaml", ".yml")) and "/" not in text:
-        res = resources.files("maglev_control") / "gains" / f"{text}.yaml"
-        if not res.is_file():
-            raise ConfigError(text, "gains", f"unknown gain set; available: {available_gains()}")
-        source = f"gains/{text}.yaml"
-        return parse_gains(parse_yaml_text(res.read_text(encoding="utf-8"), source), source)
-    path = Path(text)
-    if not path.is_absolute() and base_dir is not None:
-        path = base_dir / path
-    return parse_gains(load_yaml_file(path), str(path))
+    data, source = load_named_yaml("maglev_control", "gains", name_or_path, base_dir, "gains", "gain set")
+    return parse_gains(data, source)
 
 
 def parse_gains(data: Mapping[str, Any], source: str) -> GainSet:

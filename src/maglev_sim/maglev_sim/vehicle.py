@@ -26,12 +26,11 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 
 import numpy as np
 
-from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_yaml_text
+from maglev_common.validation import ConfigError, Fields, load_named_yaml, packaged_names
 
 __all__ = [
     "DOF_NAMES",
@@ -257,8 +256,7 @@ class VehicleModel:
 # ---------------------------------------------------------------------- loading
 def available_vehicles() -> list[str]:
     """Names of the vehicle files shipped with the package."""
-    folder = resources.files("maglev_sim") / "vehicles"
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return packaged_names("maglev_sim", "vehicles")
 
 
 def load_vehicle(name_or_path: str | Path, base_dir: Path | None = None) -> VehicleModel:
@@ -266,18 +264,7 @@ def load_vehicle(name_or_path: str | Path, base_dir: Path | None = None) -> Vehi
 
     Relative paths are resolved against ``base_dir`` (e.g. the scenario's folder).
     """
-    text_name = str(name_or_path)
-    if not text_name.endswith((".yaml", ".yml")) and "/" not in text_name:
-        res = resources.files("maglev_sim") / "vehicles" / f"{text_name}.yaml"
-        if not res.is_file():
-            raise ConfigError(text_name, "vehicle",
-                              f"unknown vehicle; available: {available_vehicles()}")
-        data = parse_yaml_text(res.read_text(encoding="utf-8"), f"vehicles/{text_name}.yaml")
-        return build_vehicle(data, f"vehicles/{text_name}.yaml")
-    path = Path(name_or_path)
-    if not path.is_absolute() and base_dir is not None:
-        path = base_dir / path
-    return build_vehicle(load_yaml_file(path), str(path))
+    return build_vehicle(*load_named_yaml("maglev_sim", "vehicles", name_or_path, base_dir, "vehicle", "vehicle"))
 
 
 def build_vehicle(data: dict, source: str) -> VehicleModel:
