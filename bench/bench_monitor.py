@@ -180,15 +180,20 @@ def bench_latency(duration: float = 11.0) -> dict:
 
 
 def bench_sweep(workers: int = 2) -> dict:
-    """Cases per minute of the first cases of the packaged paper grid, from an empty cache."""
+    """Runs (simulation + analysis) and cases (all entry phases) per minute of the packaged paper grid's first cases.
+
+    Starts from an empty cache, so every run is simulated.
+    """
     grid = load_grid("hs77_harmonic")
     grid = replace(grid, cases=grid.cases[:SWEEP_CASES])
     with tempfile.TemporaryDirectory(prefix="maglev-bench-sweep-") as out:
         t0 = time.perf_counter()
-        run_grid(grid, Path(out), workers=workers, stream=open(os.devnull, "w"))  # noqa: SIM115
+        results = run_grid(grid, Path(out), workers=workers, stream=open(os.devnull, "w"))  # noqa: SIM115
         wall = time.perf_counter() - t0
-    return {"grid": "hs77_harmonic", "cases": len(grid.cases), "workers": workers,
-            "case_duration_s": grid.base["duration"], "wall_s": wall, "cases_per_minute": len(grid.cases) / wall * 60}
+    runs = sum(len(r) for r in results)
+    return {"grid": "hs77_harmonic", "cases": len(grid.cases), "entry_phases": grid.entry_phases, "runs": runs,
+            "workers": workers, "case_duration_s": grid.base["duration"], "wall_s": wall,
+            "runs_per_minute": runs / wall * 60, "cases_per_minute": len(grid.cases) / wall * 60}
 
 
 def main() -> None:
@@ -199,8 +204,10 @@ def main() -> None:
           f"(max {result['update']['cpu_ms_max']:.1f}) for {result['update']['channels']} channels, 8 s / 1 s; "
           f"target < {UPDATE_TARGET_MS:g} ms: {'PASS' if result['update']['pass'] else 'FAIL'}")
     result["sweep"] = bench_sweep()
-    print(f"sweep: {result['sweep']['cases_per_minute']:.1f} cases/min on {result['sweep']['workers']} workers "
-          f"({result['sweep']['cases']} cases of {result['sweep']['case_duration_s']:g} s)")
+    sweep = result["sweep"]
+    print(f"sweep: {sweep['runs_per_minute']:.1f} runs/min ({sweep['case_duration_s']:g} s of hs77 each), "
+          f"{sweep['cases_per_minute']:.1f} cases/min of {sweep['entry_phases']} entry phases, "
+          f"on {sweep['workers']} workers")
     result["latency"] = bench_latency()
     lat = result["latency"]
     median = f"{np.median(lat['status_latency_s']):.3f}" if lat["status_latency_s"] else "n/a"

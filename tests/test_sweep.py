@@ -1,9 +1,10 @@
 """The DN / CDN sweep: trends on a small hs77 grid, outputs, cache and resume, Dask, the ros2 command.
 
-A small grid keeps this affordable (four 8 s cases, 4 s windows every 2 s):
-at 600 km/h over a 1 mm vertical harmonic the run-in window's CDN rises
-from a short wavelength (20 m) to a long one (80 m), and at 32 m the settled
-CDN rises with the amplitude (1 -> 5 mm).  The full paper grid is
+A small grid keeps this affordable (four 10 s cases at four entry phases,
+8 s windows every 2 s): at 600 km/h over a 1 mm vertical harmonic the run-in
+window's CDN, averaged over the entry phases, rises from a short wavelength
+(20 m) to a long one (200 m), and at 20 m it rises with the amplitude
+(1 -> 5 mm).  The full paper grid is
 ``ros2 run maglev_monitor sweep hs77_harmonic -o <outdir>``.
 """
 
@@ -11,6 +12,7 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 from pathlib import Path
 
@@ -18,17 +20,19 @@ import pytest
 import yaml
 from rosproc import RosProcess, pid_alive, wait_until
 
-from maglev_monitor.sweep import SweepError, load_grid, main, parse_grid, run_grid, table
+from maglev_monitor.rolling import CDN_SOURCE
+from maglev_monitor.sweep import SweepError, load_grid, main, parse_grid, phase_statistics, run_grid, table
 
 GRID = {
-    "base": {"vehicle": "hs77", "speed_kmh": 600.0, "duration": 8.0},
-    "monitor": {"config": "hs77", "window": 4.0, "hop": 2.0},
+    "base": {"vehicle": "hs77", "speed_kmh": 600.0, "duration": 10.0},
+    "monitor": {"config": "hs77", "window": 8.0, "hop": 2.0},
     "settle": 2.0,
+    "entry_phases": 4,
     "statistics": ["first", "mean"],
     "families": [
-        {"name": "wavelength", "vary": {"wavelength": [20.0, 80.0]}, "fixed": {"amplitude": 0.001,
-                                                                               "magnet_type": "ems"}},
-        {"name": "amplitude", "vary": {"amplitude": [0.001, 0.005]}, "fixed": {"wavelength": 32.0,
+        {"name": "wavelength", "vary": {"wavelength": [20.0, 200.0]}, "fixed": {"amplitude": 0.001,
+                                                                                "magnet_type": "ems"}},
+        {"name": "amplitude", "vary": {"amplitude": [0.001, 0.005]}, "fixed": {"wavelength": 20.0,
                                                                                "magnet_type": "ems_pm"}},
     ],
 }
@@ -56,26 +60,28 @@ def grid_file(tmp_path: Path) -> Path:
 def test_small_grid_trends_outputs_cache_and_resume(grid_file: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "out"
     log = sweep(grid_file, out, capsys=capsys)
-    assert "4 cases (4 distinct): 0 cached, 4 to run" in log and "[4/4]" in log
+    assert "4 cases (16 distinct runs, 4 entry phases each): 0 cached, 16 to run" in log and "[16/16]" in log
     rows = read_csv(out / "results.csv")
     by = {(r["family"], float(r["wavelength"]), float(r["amplitude"])): r for r in rows}
-    short, long = by[("wavelength", 20.0, 0.001)], by[("wavelength", 80.0, 0.001)]
-    assert float(short["cdn_first"]) < 0.1 < float(long["cdn_first"])  # run-in CDN rises with wavelength
-    small, large = by[("amplitude", 32.0, 0.001)], by[("amplitude", 32.0, 0.005)]
-    assert float(large["cdn_mean"]) > 2 * float(small["cdn_mean"])  # settled CDN rises with amplitude
-    assert all(r["windows"] == "3" and r["event"] == "" for r in rows)
+    short, long = by[("wavelength", 20.0, 0.001)], by[("wavelength", 200.0, 0.001)]
+    assert float(short["cdn_first"]) < 0.05 and float(long["cdn_first"]) > 0.1  # run-in CDN rises with wavelength
+    assert float(long["cdn_first_min"]) <= float(long["cdn_first"]) <= float(long["cdn_first_max"])
+    assert float(long["cdn_first_max"]) > 1.5 * float(long["cdn_first_min"])  # why entry phases are averaged
+    small, large = by[("amplitude", 20.0, 0.001)], by[("amplitude", 20.0, 0.005)]
+    assert float(large["cdn_first"]) > 2 * float(small["cdn_first"])  # and rises with the amplitude
+    assert all(r["runs"] == "4" and r["windows"] == "2" and r["event"] == "" for r in rows)
     for name in FIGURES:
         assert (out / name).stat().st_size > 10_000, name
     cache = sorted((out / "cache").glob("*.json"))
-    assert len(cache) == 4
+    assert len(cache) == 16
 
-    cache[0].unlink()  # an interrupted sweep: one case missing
+    cache[0].unlink()  # an interrupted sweep: one run missing
     (out / "cache" / "junk.partial").write_text("{")  # a write cut short is not a result
     log = sweep(grid_file, out, capsys=capsys)
-    assert "3 cached, 1 to run" in log and "[1/1]" in log
+    assert "15 cached, 1 to run" in log and "[1/1]" in log
     again = read_csv(out / "results.csv")
     assert [dict(r, wall_s="") for r in again] == [dict(r, wall_s="") for r in rows]  # same figures
-    assert "4 cached, 0 to run" in sweep(grid_file, out, capsys=capsys)
+    assert "16 cached, 0 to run" in sweep(grid_file, out, capsys=capsys)
 
 
 def test_dask_local_cluster_gives_the_local_results(tmp_path: Path) -> None:
@@ -101,6 +107,7 @@ def test_dask_local_cluster_gives_the_local_results(tmp_path: Path) -> None:
      "grid.yaml: case 0 (family=x, amplitude=0.001, wavelength=-5.0)"),
     ({"monitor": {"config": "hs77", "window": 4.0, "hop": 8.0}}, "grid.yaml: monitor: grid monitor: hop_s"),
     ({"colour": "red"}, "grid.yaml: <top>: unknown field(s): colour"),
+    ({"entry_phases": 0}, "grid.yaml: entry_phases: expected an integer from 1 to 64, got 0"),
 ])
 def test_bad_grid_names_file_and_field(change: dict, message: str) -> None:
     with pytest.raises(SweepError) as info:
@@ -125,4 +132,20 @@ def test_ros2_run_sweep_resumes_a_finished_sweep(grid_file: Path, tmp_path: Path
         assert process.wait(timeout=120) == 0, process.output
     finally:
         process.stop()
-    assert "4 cached, 0 to run" in process.output and "results.csv" in process.output
+    assert "16 cached, 0 to run" in process.output and "results.csv" in process.output
+
+
+def _run(cdn: float, events: tuple[str, ...] = ()) -> dict:
+    """A run's cached result with one window (or none, when it ended in an event)."""
+    windows = [] if events else [{"end": 8.0, CDN_SOURCE: cdn, "bogie": cdn / 2}]
+    return {"windows": windows, "window_s": 8.0, "events": list(events), "phase": 0.0, "wall_s": 1.0}
+
+
+def test_entry_phases_are_averaged_and_an_event_in_any_run_voids_the_case() -> None:
+    grid = parse_grid({**GRID, "families": [{"name": "x", "vary": {"wavelength": [50.0]},
+                                              "fixed": {"amplitude": 0.001, "phase": 0.5}}]}, "grid.yaml")
+    assert grid.phases(grid.cases[0]) == pytest.approx([0.5 + k * math.pi / 4 for k in range(4)])
+    stats = phase_statistics([_run(0.1), _run(0.3)], settle=0.0)
+    assert stats["cdn_first"] == pytest.approx(0.2) and stats["dn_bogie_first"] == pytest.approx(0.1)
+    assert (stats["cdn_first_min"], stats["cdn_first_max"]) == (0.1, 0.3)
+    assert phase_statistics([_run(0.1), _run(0.0, ("contact at t = 0.3 s",))], settle=0.0) == {}

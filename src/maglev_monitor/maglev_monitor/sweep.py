@@ -10,10 +10,18 @@ is reported by three statistics over the run's full windows:
 - ``first``: the first window, which starts where the vehicle enters the
   irregular section (the irregularity fades in over 0.5 s), so it holds the
   vehicle's run-in response -- free vibration of its modes on top of the
-  forced response;
+  forced response, the record the maglev CDN study analyses;
 - ``mean``: the mean over the windows starting after ``settle`` s (the
   steady forced response);
 - ``last``: the final window.
+
+The run-in response depends on where in the wave the vehicle meets the
+irregularity: at long wavelengths one entry phase gives a CDN ten times
+another's.  ``entry_phases: N`` therefore simulates each case N times, the
+harmonic's phase spread evenly over half a wave (phase and phase + pi give
+mirrored responses with equal DN), and reports the mean over them, with the
+CDN's smallest and largest value (``cdn_<statistic>_min`` / ``_max``, the band
+in the CDN figures).
 
 ``statistics`` chooses which of them get figures (all are in the CSV).  Cases run in local worker processes
 (``concurrent.futures``) or, with ``--scheduler``, on a Dask distributed
@@ -31,6 +39,7 @@ Grid YAML::
       duration: 16.0
     monitor: {config: hs77, window: 8.0, hop: 1.0}   # window/hop optional
     settle: 2.0            # s, windows starting earlier are not in `mean`
+    entry_phases: 8        # runs per case, phases k pi / 8 (default 1: phase 0)
     statistics: [first, mean]   # figure sets (first | mean | last)
     families:              # each a cartesian product of `vary`, with `fixed` added
       - name: wavelength
@@ -38,7 +47,7 @@ Grid YAML::
         fixed: {amplitude: 0.001}
 
 Case keys: ``wavelength`` (m), ``amplitude`` (m), ``direction`` (vertical |
-lateral, default vertical), and any scenario field (``magnet_type``,
+lateral, default vertical), ``phase`` (rad, added to the entry phases), and any scenario field (``magnet_type``,
 ``speed_kmh``, ``gains``, ``gain_overrides``, ``duration``, ...).
 """
 
@@ -66,8 +75,8 @@ from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
 
-CACHE_VERSION = 1  # bump when a change alters case results
-TRACK_KEYS = ("wavelength", "amplitude", "direction")
+CACHE_VERSION = 2  # bump when a change alters case results
+TRACK_KEYS = ("wavelength", "amplitude", "direction", "phase")
 STATISTICS = ("first", "mean", "last")
 MAGNET_LABELS = {"ems": "EMS", "ems_pm": "EMS+PM", "ems_sc": "EMS+SM"}  # SM: superconducting magnet
 #: Figure panels: (channel role, title); the CDN gets its own figure.
@@ -89,6 +98,11 @@ class Grid:
     settle: float
     statistics: tuple[str, ...]  #: which statistics get figures
     cases: tuple[dict[str, Any], ...]  #: each with 'family' and its parameters
+    entry_phases: int = 1  #: runs per case, the harmonic's phase spread over half a wave
+
+    def phases(self, case: dict[str, Any]) -> list[float]:
+        """The track phases (rad) a case is run at: its own phase plus k pi / entry_phases."""
+        return [float(case.get("phase", 0.0)) + math.pi * k / self.entry_phases for k in range(self.entry_phases)]
 
 
 # ------------------------------------------------------------ grid file
@@ -115,7 +129,7 @@ def _family_cases(family: Any, where: str, origin: str) -> list[dict[str, Any]]:
 def parse_grid(data: Any, origin: str) -> Grid:
     """Validate a parsed grid YAML; errors name the file and field."""
     _expect(isinstance(data, dict), origin, "<top>", "expected a mapping")
-    unknown = sorted(set(data) - {"base", "monitor", "settle", "statistics", "families"})
+    unknown = sorted(set(data) - {"base", "monitor", "settle", "entry_phases", "statistics", "families"})
     _expect(not unknown, origin, "<top>", f"unknown field(s): {', '.join(unknown)}")
     base, monitor = data.get("base", {}), data.get("monitor", {})
     _expect(isinstance(base, dict), origin, "base", "expected a mapping")
@@ -123,13 +137,16 @@ def parse_grid(data: Any, origin: str) -> Grid:
             "expected a mapping of config, window, hop")
     settle = data.get("settle", 2.0)
     _expect(isinstance(settle, (int, float)) and settle >= 0, origin, "settle", f"must be >= 0, got {settle!r}")
+    entry_phases = data.get("entry_phases", 1)
+    _expect(isinstance(entry_phases, int) and not isinstance(entry_phases, bool) and 1 <= entry_phases <= 64,
+            origin, "entry_phases", f"expected an integer from 1 to 64, got {entry_phases!r}")
     statistics = data.get("statistics", ["first", "mean"])
     _expect(isinstance(statistics, list) and bool(statistics) and set(statistics) <= set(STATISTICS), origin,
             "statistics", f"expected a non-empty list of {', '.join(STATISTICS)}, got {statistics!r}")
     families = data.get("families")
     _expect(isinstance(families, list) and bool(families), origin, "families", "expected a non-empty list")
     cases = [c for i, f in enumerate(families) for c in _family_cases(f, f"families[{i}]", origin)]
-    grid = Grid(origin, base, monitor, float(settle), tuple(statistics), tuple(cases))
+    grid = Grid(origin, base, monitor, float(settle), tuple(statistics), tuple(cases), entry_phases)
     for i, case in enumerate(grid.cases):  # build every scenario now: a bad case fails before any run
         try:
             case_scenario(grid, case)
@@ -169,11 +186,11 @@ def describe(case: dict[str, Any]) -> str:
     return ", ".join(f"{k}={v}" for k, v in case.items())
 
 
-def scenario_mapping(grid: Grid, case: dict[str, Any]) -> dict[str, Any]:
-    """The scenario YAML mapping of one case: base, case fields, the harmonic track."""
+def scenario_mapping(grid: Grid, case: dict[str, Any], phase: float = 0.0) -> dict[str, Any]:
+    """The scenario YAML mapping of one run of a case: base, case fields, the harmonic track at ``phase``."""
     fields = {k: v for k, v in case.items() if k not in TRACK_KEYS and k != "family"}
     track = {"type": "harmonic", "direction": case.get("direction", "vertical"),
-             "wavelength": case["wavelength"], "amplitude": case["amplitude"]}
+             "wavelength": case["wavelength"], "amplitude": case["amplitude"], "phase": phase}
     return {**grid.base, **fields, "track": {"components": [track]}, "output": {"plots": False}}
 
 
@@ -200,11 +217,12 @@ def case_key(spec: dict[str, Any]) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
 
-def case_spec(grid: Grid, case: dict[str, Any]) -> dict[str, Any]:
-    """Self-contained description of a case (what a worker needs, what the hash covers)."""
-    config = monitor_config(grid.monitor)
-    return {"case": case, "scenario": scenario_mapping(grid, case), "origin": grid.origin,
-            "monitor": grid.monitor, "monitor_config": repr(config), "settle": grid.settle}
+def case_specs(grid: Grid, case: dict[str, Any]) -> list[dict[str, Any]]:
+    """Self-contained descriptions of a case's runs, one per entry phase (what a worker needs, what the hash covers)."""
+    config = repr(monitor_config(grid.monitor))
+    return [{"case": case, "phase": phase, "scenario": scenario_mapping(grid, case, phase), "origin": grid.origin,
+             "monitor": grid.monitor, "monitor_config": config, "settle": grid.settle}
+            for phase in grid.phases(case)]
 
 
 def _body_kinds(names: Sequence[str]) -> list[str]:
@@ -236,7 +254,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     result = run(scenario)
     sim_wall = time.perf_counter() - t0
     config = monitor_config(spec["monitor"])
-    out: dict[str, Any] = {"case": spec["case"], "events": [str(e) for e in result.events],
+    out: dict[str, Any] = {"case": spec["case"], "phase": spec["phase"], "events": [str(e) for e in result.events],
                            "sim_wall_s": sim_wall, "roles": {c.name: c.role for c in config.channels},
                            "windows": []}
     if result.events:
@@ -275,7 +293,7 @@ def column(quantity: str, statistic: str) -> str:
 def _progress(done: int, total: int, started: float, label: str, stream: TextIO) -> None:
     elapsed = time.perf_counter() - started
     rate = done / elapsed * 60.0 if elapsed > 0 else 0.0
-    stream.write(f"[{done}/{total}] {elapsed:6.1f} s, {rate:5.1f} cases/min: {label}\n")
+    stream.write(f"[{done}/{total}] {elapsed:6.1f} s, {rate:5.1f} runs/min: {label}\n")
     stream.flush()
 
 
@@ -298,18 +316,18 @@ def _dask_map(specs: list[dict[str, Any]], scheduler: str) -> Iterator[tuple[int
 
 
 def run_grid(grid: Grid, outdir: Path, workers: int | None = None, scheduler: str | None = None,
-             stream: TextIO | None = None) -> list[dict[str, Any]]:
-    """Run (or load from cache) every distinct case; returns the results in grid order (progress on stream)."""
+             stream: TextIO | None = None) -> list[list[dict[str, Any]]]:
+    """Run (or load from cache) every distinct run; per case in grid order, its runs' results (progress on stream)."""
     stream = stream or sys.stderr
     cache = outdir / "cache"
     cache.mkdir(parents=True, exist_ok=True)
-    specs = {case_key(spec): spec for spec in (case_spec(grid, c) for c in grid.cases)}
-    keys = [case_key(case_spec(grid, c)) for c in grid.cases]
+    per_case = [[(case_key(spec), spec) for spec in case_specs(grid, c)] for c in grid.cases]
+    specs = dict(run for runs in per_case for run in runs)
     results = {k: json.loads((cache / f"{k}.json").read_text()) for k in specs if (cache / f"{k}.json").is_file()}
     todo = [k for k in specs if k not in results]
     where = f"Dask scheduler {scheduler}" if scheduler else f"{workers or os.cpu_count()} local worker processes"
-    stream.write(f"{len(grid.cases)} cases ({len(specs)} distinct): {len(results)} cached, "
-                 f"{len(todo)} to run on {where}\n")
+    run_note = f"{len(specs)} distinct runs" + (f", {grid.entry_phases} entry phases each" * (grid.entry_phases > 1))
+    stream.write(f"{len(grid.cases)} cases ({run_note}): {len(results)} cached, {len(todo)} to run on {where}\n")
     started = time.perf_counter()
     pending = [specs[k] for k in todo]
     mapped = _dask_map(pending, scheduler) if scheduler else _executor_map(pending, workers)
@@ -319,25 +337,46 @@ def run_grid(grid: Grid, outdir: Path, workers: int | None = None, scheduler: st
         temporary.write_text(json.dumps(result))
         temporary.replace(cache / f"{key}.json")  # atomic: an interrupted write never looks cached
         results[key] = result
-        _progress(done, len(todo), started, describe(specs[key]["case"]), stream)
-    return [results[k] for k in keys]
+        _progress(done, len(todo), started, f"{describe(specs[key]['case'])}, phase={specs[key]['phase']:.3f}", stream)
+    return [[results[k] for k, _ in runs] for runs in per_case]
 
 
 # ------------------------------------------------------------ outputs
 CSV_FIXED = ("family", "magnet_type", "wavelength", "amplitude", "direction", "speed_kmh")
 
 
-def table(grid: Grid, results: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """One row per case: parameters, the chosen statistic of each DN and the CDN."""
+def phase_statistics(runs: list[dict[str, Any]], settle: float) -> dict[str, float]:
+    """CSV columns of a case from its runs: each statistic's mean over the entry phases, and the CDN's range.
+
+    A run that ended in an event (contact, lost levitation) has no windows; the
+    case then reports the event and no DN, rather than a mean over the runs that
+    happened to survive.
+    """
+    if not runs or any(not r["windows"] for r in runs):
+        return {}
+    per_run = [case_statistics(r, settle) for r in runs]
+    row: dict[str, float] = {}
+    for statistic in STATISTICS:
+        for name in per_run[0][statistic]:
+            values = np.array([s[statistic][name] for s in per_run])
+            row[column(name, statistic)] = float(np.mean(values)) if np.all(np.isfinite(values)) else math.nan
+            if name == CDN_SOURCE and len(runs) > 1:
+                row[f"{column(name, statistic)}_min"] = float(np.min(values))
+                row[f"{column(name, statistic)}_max"] = float(np.max(values))
+    return row
+
+
+def table(grid: Grid, results: list[list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """One row per case: parameters, each statistic of each DN and the CDN averaged over the entry phases."""
     rows = []
-    for case, result in zip(grid.cases, results, strict=True):
+    for case, runs in zip(grid.cases, results, strict=True):
         row: dict[str, Any] = {k: case.get(k, grid.base.get(k, "")) for k in CSV_FIXED}
         row["direction"] = case.get("direction", "vertical")
         row.update({k: json.dumps(v) if isinstance(v, dict) else v for k, v in case.items() if k not in row})
-        if result["windows"]:
-            for statistic, values in case_statistics(result, grid.settle).items():
-                row.update({column(k, statistic): v for k, v in values.items()})
-        row.update(windows=len(result["windows"]), event="; ".join(result["events"]), wall_s=result["wall_s"])
+        row.update(phase_statistics(runs, grid.settle))
+        events = [f"phase {r.get('phase', 0.0):.3f}: {e}" if len(runs) > 1 else e for r in runs for e in r["events"]]
+        row.update(runs=len(runs), windows=min(len(r["windows"]) for r in runs), event="; ".join(events),
+                   wall_s=sum(r["wall_s"] for r in runs))
         rows.append(row)
     return rows
 
@@ -350,14 +389,17 @@ def write_csv(rows: list[dict[str, Any]], path: Path) -> None:
         writer.writerows(rows)
 
 
-def _roles(results: list[dict[str, Any]]) -> dict[str, str]:
-    """Channel role -> channel name (from any finished case)."""
-    roles = next((r["roles"] for r in results if r.get("roles")), {})
+def _roles(results: list[list[dict[str, Any]]]) -> dict[str, str]:
+    """Channel role -> channel name (from any finished run)."""
+    roles = next((r["roles"] for runs in results for r in runs if r.get("roles")), {})
     return {role: name for name, role in roles.items()}
 
 
-def plot(grid: Grid, rows: list[dict[str, Any]], results: list[dict[str, Any]], outdir: Path) -> list[Path]:
-    """Per statistic: DN panels and CDN against each varied track parameter, one line per magnet type."""
+def plot(grid: Grid, rows: list[dict[str, Any]], results: list[list[dict[str, Any]]], outdir: Path) -> list[Path]:
+    """Per statistic: DN panels and CDN against each varied track parameter, one line per magnet type.
+
+    With several entry phases the CDN figure shades each line's range over them.
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -375,7 +417,9 @@ def plot(grid: Grid, rows: list[dict[str, Any]], results: list[dict[str, Any]], 
             _lines(ax, family, x, name, f"DN, {title} ({statistic})")
         written.append(_save(fig, outdir / f"dn_vs_{x}_{statistic}.png"))
         fig, ax = plt.subplots(figsize=(5.0, 3.6))
-        _lines(ax, family, x, column(CDN_SOURCE, statistic), f"CDN ({statistic} window{'s' * (statistic == 'mean')})")
+        title = f"CDN ({statistic} window{'s' * (statistic == 'mean')}"
+        title += f", mean of {grid.entry_phases} entry phases)" if grid.entry_phases > 1 else ")"
+        _lines(ax, family, x, column(CDN_SOURCE, statistic), title, band=grid.entry_phases > 1)
         for level, style in ((0.1, ":"), (0.2, "--")):
             ax.axhline(level, color="grey", linestyle=style, linewidth=0.8)
         written.append(_save(fig, outdir / f"cdn_vs_{x}_{statistic}.png"))
@@ -387,12 +431,18 @@ def _varies(grid: Grid, family: str, key: str) -> bool:
     return len(values) > 1
 
 
-def _lines(ax, rows: list[dict[str, Any]], x: str, column: str, title: str) -> None:
+def _lines(ax, rows: list[dict[str, Any]], x: str, column: str, title: str, band: bool = False) -> None:
+    """One line per magnet type; ``band`` shades the ``<column>_min`` .. ``_max`` range."""
     scale, unit = (1e3, "mm") if x == "amplitude" else (1.0, "m")
-    for magnet_type in dict.fromkeys(r["magnet_type"] for r in rows):
+    styles = itertools.cycle(("o-", "s--", "^:"))  # distinct, so coinciding lines (EMS, EMS+SM) both show
+    for magnet_type, style in zip(dict.fromkeys(r["magnet_type"] for r in rows), styles, strict=False):
         part = sorted((r for r in rows if r["magnet_type"] == magnet_type), key=lambda r: r[x])
-        ax.plot([r[x] * scale for r in part], [r.get(column, math.nan) for r in part], "o-",
-                label=MAGNET_LABELS.get(magnet_type, magnet_type), markersize=3)
+        xs = [r[x] * scale for r in part]
+        (line,) = ax.plot(xs, [r.get(column, math.nan) for r in part], style,
+                          label=MAGNET_LABELS.get(magnet_type, magnet_type), markersize=3)
+        if band:
+            ax.fill_between(xs, [r.get(f"{column}_min", math.nan) for r in part],
+                            [r.get(f"{column}_max", math.nan) for r in part], color=line.get_color(), alpha=0.12)
     ax.set_xlabel(f"{x} ({unit})")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
