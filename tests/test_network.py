@@ -66,10 +66,15 @@ def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario
         assert relative_difference(distributed[key], expected.series[key][:steps]) <= 1e-9, key
 
 
-def set_gain(ros: RosTestNode, node_name: str, name: str, value: float):
-    """Set one double parameter through the node's parameter service; the service's result."""
+def parameter_client(ros: RosTestNode, node_name: str):
+    """A connected client of the node's set_parameters service."""
     client = ros.node.create_client(SetParameters, f"{node_name}/set_parameters")
     assert client.wait_for_service(timeout_sec=20.0)
+    return client
+
+
+def set_gain(client, name: str, value: float):
+    """Set one double parameter through a set_parameters client; the service's result."""
     future = client.call_async(SetParameters.Request(parameters=[Parameter(
         name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value))]))
     wait_until(future.done, timeout=20.0, message="set_parameters answer")
@@ -77,21 +82,22 @@ def set_gain(ros: RosTestNode, node_name: str, name: str, value: float):
 
 
 def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode, tmp_path: Path) -> None:
-    duration, changed_kp = 3.0, 30_000.0
+    duration, changed_kp = 5.0, 30_000.0  # the change is requested after 1 s; the rest leaves time for it
     layout = Simulation(load_scenario(LS20).model, load_scenario(LS20).with_duration(0.01)).layout
     target = layout[5]
     others = ",".join(p.name for p in layout if p.id != target.id)
-    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
-    start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
-          "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
     clock = ros.listen(Clock, topics.CLOCK, MONITORING)
     record = tmp_path / "run.npz"
     simulator = start(*simulator_command(LS20, duration, f"record_path:={record}"))
+    matched(ros, topics.CLOCK)  # before the controllers: the run (2 s of wall time) must not pass unseen
+    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+    start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
+          "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
+    client = parameter_client(ros, f"{topics.CONTROL_NAMESPACE}/{target.name}")
     clock.wait_for(lambda m: m.clock.sec >= 1, timeout=60)
-    node_name = f"{topics.CONTROL_NAMESPACE}/{target.name}"
-    refused = set_gain(ros, node_name, "kp", -5.0)
+    refused = set_gain(client, "kp", -5.0)
     assert not refused.successful and "kp must be >= 0" in refused.reason
-    assert set_gain(ros, node_name, "kp", changed_kp).successful
+    assert set_gain(client, "kp", changed_kp).successful
     assert simulator.wait(timeout=120) == 0, simulator.output
 
     recorded = np.load(record)
