@@ -1,8 +1,8 @@
 """Instantaneous frequency and amplitude of an IMF by direct quadrature.
 
 Following Huang et al. (2009, "On instantaneous frequency"), the IMF is first
-amplitude-normalised: divided by a cubic-spline envelope through its absolute
-extrema, repeatedly, until every extremum sits at +-1.  The normalised IMF is
+amplitude-normalised: divided by a monotone cubic (PCHIP) envelope through
+its absolute extrema, repeatedly, until every extremum sits at +-1.  The normalised IMF is
 then a pure frequency-modulated carrier cos(phase), so its quadrature is
 sqrt(1 - x_n^2) with the sign of the phase quadrant, and the phase follows
 from atan2 without any Hilbert transform.  This matters for the degree of
@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+from scipy.interpolate import PchipInterpolator
 
 from .critical import Extrema, FloatArray, refined_extrema
 
@@ -42,17 +42,21 @@ class Quadrature:
 
 
 def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
-    """Cubic spline through |extrema|, mirrored about the end extrema.
+    """Monotone cubic (PCHIP) interpolant through |extrema|, mirrored about the end extrema.
 
-    Mirroring two extrema past each end keeps the spline from swinging at the
-    window edges.  Where the spline undershoots (a small extremum next to a
-    large one, typical of EMD end effects) it is raised to |x| so that the
-    envelope really envelops and no pass divides by a near-zero value.
+    Between two extrema the envelope stays between their heights.  A natural
+    cubic spline does not: next to a transient, where large extrema give way
+    to tiny ones, it overshoots by orders of magnitude, the amplitude (product
+    of the envelopes) follows, and one such stretch made a component DN read
+    50-700 instead of below 1.  On steady and modulated waves both read the
+    oracles alike.  Mirroring two extrema past each end keeps the ends tame.
+    Where the envelope still undershoots |x| it is raised to it, so that it
+    really envelops and no pass divides by a near-zero value.
     """
     t, v = ext.times, np.abs(ext.values)
     t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
     v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
-    env = CubicSpline(t_all, v_all)(np.arange(x.size, dtype=float))
+    env = PchipInterpolator(t_all, v_all)(np.arange(x.size, dtype=float))
     floor = 1e-3 * float(v.max())
     return np.maximum(env, np.maximum(np.abs(x), floor))
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -74,6 +76,20 @@ def test_amplitude_modulation_contributes() -> None:
     result = signal_dn(x, FS)
     assert result.valid, result.reason
     assert result.value < 0.05
+
+
+def test_envelope_does_not_overshoot_next_to_a_transient() -> None:
+    """A recorded window (hs77 suspension force, 8 s at 200 Hz) that starts with the run onto an irregular section.
+
+    Large extrema give way to tiny ones; a natural cubic spline envelope
+    overshot there by a factor of about 700 and the DN read 55-87.  A wave
+    whose frequency stays within a factor of a few of its mean has a DN of
+    order one at most.
+    """
+    x = np.load(Path(__file__).parent / "data" / "suspension_force_section_entry.npy")
+    result = signal_dn(x, 200.0)
+    assert result.valid, result.reason
+    assert 0.1 < result.value < 1.5
 
 
 @pytest.mark.parametrize(
