@@ -5,13 +5,13 @@
    hop) on simulator output (hs77, 600 km/h, 80 m / 1 mm vertical and
    lateral harmonic, so that every channel is analysed), one thread.  Target: < 250 ms per update.
 2. Latency (wall) from the window end to the monitor's output over DDS: the
-   lockstep network (simulator, two PID containers, monitor) runs the 80 m /
+   lockstep network (simulator, two PID containers, monitor) runs the 140 m /
    5 mm harmonic, whose first window raises the CDN alarm; a listener notes
    when the body-acceleration message of each window-end step arrives and
    when the matching CDN status and the alarm arrive.  Target: alarm within
    one hop + 0.3 s of the window end.
-3. Sweep throughput: cases per minute of the hs77 paper grid's first cases on
-   the local worker processes (no cache).
+3. Sweep throughput: runs (and cases of all entry phases) per minute of the
+   hs77 paper grid's first cases on the local worker processes (no cache).
 
 Run in the workspace environment: ``source scripts/env.sh && python bench/bench_monitor.py``.
 Prints a summary and writes bench/results/monitor.json.
@@ -143,7 +143,7 @@ def bench_latency(duration: float = 11.0) -> dict:
     """Wall latency from the window-end sample's arrival to the status and alarm over DDS."""
     folder = Path(tempfile.mkdtemp(prefix="maglev-bench-monitor-"))
     scenario = folder / "hs77_80m_5mm.yaml"
-    scenario.write_text(yaml.safe_dump(harmonic(80.0, 0.005, duration)))
+    scenario.write_text(yaml.safe_dump(harmonic(140.0, 0.005, duration)))
     processes: list[RosProcess] = []
     listener = Listener()
     try:
@@ -172,7 +172,7 @@ def bench_latency(duration: float = 11.0) -> dict:
     alarms = [(t - listener.steps[s], source) for s, t, source in listener.alarms if s in listener.steps]
     hop = 1.0
     worst_alarm = max((a for a, _ in alarms), default=float("nan"))
-    return {"scenario": "hs77 600 km/h, 80 m / 5 mm vertical harmonic, lockstep over DDS",
+    return {"scenario": "hs77 600 km/h, 140 m / 5 mm vertical harmonic, lockstep over DDS",
             "simulator_real_time_factor": rtf, "updates": len(status),
             "status_latency_s": [round(x, 4) for x in status], "alarm_latency_s": [round(a, 4) for a, _ in alarms],
             "alarm_sources": [s for _, s in alarms], "alarm_latency_max_s": worst_alarm,

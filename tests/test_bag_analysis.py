@@ -37,10 +37,10 @@ NEEDED = (topics.LAYOUT, topics.SENSORS, topics.BODY_ACCELERATIONS, topics.MAGNE
 
 
 def scenario(folder: Path) -> Path:
-    path = folder / "hs77_80m_5mm.yaml"
+    path = folder / "hs77_140m_5mm.yaml"
     path.write_text(yaml.safe_dump({
         "vehicle": "hs77", "magnet_type": "ems", "speed_kmh": 600.0, "duration": DURATION,
-        "track": {"components": [{"type": "harmonic", "direction": "vertical", "wavelength": 80.0,
+        "track": {"components": [{"type": "harmonic", "direction": "vertical", "wavelength": 140.0,
                                   "amplitude": 0.005}]}}))
     return path
 
@@ -60,7 +60,7 @@ def record_run(start, folder: Path) -> Path:
                           f"scenario:={scenario(folder)}", "-p", f"duration:={DURATION}")
         # The lockstep simulator re-sends step 0 until the controllers answer: start them only when the
         # monitor and the recorder receive it, so both hold the run from its first step.
-        monitor.wait_for_line(r"receiving vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
+        monitor.wait_for_line(r"analysing vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
         for topic in NEEDED:  # connected, not just subscribed: matching can take seconds here
             recorder.wait_for_line(rf"Matched \d+ publisher\(s\) on topic '{re.escape(topic)}'", timeout=30)
         wait_until(lambda: listener.matched_publishers(topics.CDN_STATUS) > 0, timeout=30,

@@ -184,7 +184,7 @@ def live_run(tmp_path_factory: pytest.TempPathFactory) -> Iterator[LiveRun]:
         first_frame = log_time(simulator.wait_for_line(r"\[maglev\.simulator\]: .*lockstep"))
         subscribed.update({t: log_time(recorder.wait_for_line(subscribed_line(t)))
                            for t in SIMULATOR_TOPICS + MONITOR_TOPICS})
-        monitor.wait_for_line(r"receiving vibration data from step 0 ")
+        monitor.wait_for_line(r"analysing vibration data from step 0 ")
         hosting = log_time(containers[0].wait_for_line("hosting"))
         assert simulator.wait(timeout=120) == 0, simulator.output
         counts = published(simulator.output)
@@ -338,7 +338,7 @@ def test_replayed_bag_reproduces_the_live_monitor(live_run: LiveRun, start, ros:
     assert player.wait(timeout=60) == 0, player.output
     wait_until(lambda: len(status.snapshot()) >= len(live[topics.CDN_STATUS])
                and len(alarms.snapshot()) >= len(live[topics.CDN_ALARM]), timeout=30, message="the replay's results")
-    monitor.wait_for_line(r"receiving vibration data from step 0 ", timeout=1)
+    monitor.wait_for_line(r"analysing vibration data from step 0 ", timeout=1)
     assert_same_status(live[topics.CDN_STATUS], status.snapshot())
     assert_same_alarms(live[topics.CDN_ALARM], alarms.snapshot())
 

@@ -3,10 +3,11 @@
 The hs77 runs at 600 km/h with 4 s windows every 1 s, so a 5 s run gives two
 updates: the first window holds the vehicle's run-in onto the irregular
 track (the irregularity fades in over 0.5 s), the second its steady forced
-response.  Over a long-wavelength (80 m, 2.1 Hz), large-amplitude (5 mm)
+response.  Over a long-wavelength (140 m, 1.2 Hz), large-amplitude (5 mm)
 harmonic, the run-in mixes the forced response with the free vibration of
-the bogies and magnets inside one intrinsic mode, which the DN reads as
-strong intra-wave modulation (CDN about 0.24: CRITICAL); over a
+the carbody and bogies near 1 Hz inside one intrinsic mode, which the DN
+reads as strong intra-wave modulation (CDN about 0.26: CRITICAL; then 0.003,
+NORMAL, once the free vibration has decayed); over a
 short-wavelength (20 m, 8.3 Hz), 1 mm harmonic the two are separated and the
 CDN stays near 0.01 (NORMAL).
 """
@@ -75,7 +76,7 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     # containers only once the monitor receives it, so that the monitor sees the run from step 0.
     simulator = start("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",
                       "-p", f"duration:={DURATION}")
-    monitor.wait_for_line(r"receiving vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
+    monitor.wait_for_line(r"analysing vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
     for k in range(2):
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
     assert simulator.wait(timeout=90) == 0, simulator.output
@@ -101,14 +102,14 @@ def stop(processes: list[RosProcess]) -> None:
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
-    """A gentle run (20 m, 1 mm), stopped; then a strong one (80 m, 5 mm), whose monitor stays up."""
+    """A gentle run (20 m, 1 mm), stopped; then a strong one (140 m, 5 mm), whose monitor stays up."""
     folder = tmp_path_factory.mktemp("scenarios")
     processes: list[RosProcess] = []
     listener = RosTestNode("monitor_test")
     try:
         gentle = run_network(processes, listener, harmonic_scenario(folder, 20.0, 0.001))
         stop(processes)
-        strong = run_network(processes, listener, harmonic_scenario(folder, 80.0, 0.005))
+        strong = run_network(processes, listener, harmonic_scenario(folder, 140.0, 0.005))
         yield {"gentle": gentle, "strong": strong}
     finally:
         listener.close()

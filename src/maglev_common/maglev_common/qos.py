@@ -6,6 +6,8 @@ profiles are defined once here instead of at each call site.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from rclpy.qos import (
     DurabilityPolicy,
     HistoryPolicy,
@@ -39,6 +41,20 @@ MONITORING = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
+# The simulator's vibration streams (body accelerations, magnet forces), which
+# the monitor and recorders need from step 0: reliable, and TRANSIENT_LOCAL
+# with 1 s of history at 1 kHz.  A writer can see a reader matched (and the
+# simulator start) while the reader has not yet matched the writer; a volatile
+# reader then silently misses the first samples.  A transient-local reader
+# receives them from the writer's history once its side of the match is done.
+# Volatile readers (a plotter, `ros2 topic echo`) stay compatible.
+VIBRATION = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1000,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
+
 # Events (contact, faults, alarms): latched so a late subscriber learns the
 # latest, deep enough that a burst (many control points faulting in one step)
 # reaches a reader intact.
@@ -48,3 +64,14 @@ EVENT_LOG = QoSProfile(
     reliability=ReliabilityPolicy.RELIABLE,
     durability=DurabilityPolicy.TRANSIENT_LOCAL,
 )
+
+
+def offered_durability(publishers: Sequence[object]) -> DurabilityPolicy:
+    """The durability a reader can request from all of ``publishers`` (``TopicEndpointInfo`` list).
+
+    TRANSIENT_LOCAL only when every publisher offers it (a transient-local
+    reader does not match a volatile writer), as rosbag2 decides.
+    """
+    latched = bool(publishers) and all(
+        p.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for p in publishers)
+    return DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE

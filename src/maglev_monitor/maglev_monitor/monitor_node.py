@@ -14,6 +14,9 @@ a bag) into calls of the pure library and its results into messages:
 Everything published on the monitor topics depends on message contents only
 (step order, stamps), never on arrival timing, so replaying a bag gives the
 live results.  Messages that arrive before the layout are queued, not lost.
+The vibration topics are subscribed once their publishers are discovered,
+transient-local when they all offer it (the simulator does), so samples
+published before this reader's side of the match completed still arrive.
 
 Parameters: ``config`` (packaged name such as ``hs77`` or a YAML path; empty:
 the packaged one for the layout's vehicle), ``vehicle`` (choose the packaged
@@ -34,7 +37,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from std_msgs.msg import Header
 
 from maglev_common import topics
-from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
+from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING, offered_durability
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_msgs.msg import (
     BodyAccelerations,
@@ -53,9 +56,7 @@ from .rolling import CDN_SOURCE
 from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
 
-#: Input queue: lossless (keep-all, reliable) so a slow hop back-pressures instead of dropping samples.
-INPUT_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=MONITORING.reliability,
-                       durability=MONITORING.durability)
+DISCOVERY_PERIOD_S = 0.1  # how often to look for the vibration publishers until both are subscribed
 MAX_QUEUED = 120_000  # messages held while waiting for the layout (60 s of both streams at 1 kHz)
 DIAGNOSTIC_LEVELS = {Level.NORMAL: DiagnosticStatus.OK, Level.WARNING: DiagnosticStatus.WARN,
                      Level.CRITICAL: DiagnosticStatus.ERROR}
@@ -125,9 +126,24 @@ class MonitorNode(Node):
         self.alarm_publisher = self.create_publisher(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
         self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
-        self.create_subscription(BodyAccelerations, topics.BODY_ACCELERATIONS, self._on_accelerations, INPUT_QOS)
-        self.create_subscription(MagnetForces, topics.MAGNET_FORCES, self._on_forces, INPUT_QOS)
+        self.inputs: dict[str, object] = {}
+        self.discovery_timer = self.create_timer(DISCOVERY_PERIOD_S, self._subscribe_offered)
+        self._subscribe_offered()
         self.create_timer(1.0, self._publish_diagnostics)
+
+    def _subscribe_offered(self) -> None:
+        """Subscribe to each vibration topic whose publishers are known, with the durability they offer."""
+        for topic, message_type, callback in ((topics.BODY_ACCELERATIONS, BodyAccelerations, self._on_accelerations),
+                                              (topics.MAGNET_FORCES, MagnetForces, self._on_forces)):
+            publishers = [] if topic in self.inputs else self.get_publishers_info_by_topic(topic)
+            if publishers:
+                # lossless: keep-all and reliable, so a slow hop back-pressures instead of dropping samples
+                qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=MONITORING.reliability,
+                                 durability=offered_durability(publishers))
+                self.inputs[topic] = self.create_subscription(message_type, topic, callback, qos)
+                self.get_logger().info(f"subscribed to {topic} ({qos.durability.name.lower()})")
+        if len(self.inputs) == 2:
+            self.discovery_timer.cancel()
 
     # ------------------------------------------------------------ input
     def _on_layout(self, message: VehicleLayout) -> None:
@@ -179,7 +195,9 @@ class MonitorNode(Node):
         if not self.receiving and stream.first is not None:
             self.receiving = True
             step, first_ns = stream.first
-            self.get_logger().info(f"receiving vibration data from step {step} (t = {first_ns * 1e-9:.3f} s)")
+            skipped = stream.counters.skipped
+            late = f"; joined late, {skipped} earlier steps skipped up to the hop boundary" if skipped else ""
+            self.get_logger().info(f"analysing vibration data from step {step} (t = {first_ns * 1e-9:.3f} s){late}")
         for update in updates:
             self._publish(update)
             self.latency_s.append(time.monotonic() - arrived)

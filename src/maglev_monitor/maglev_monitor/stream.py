@@ -13,6 +13,10 @@ run exactly.  Hence:
 - a step is final once every topic has delivered it or a later step (each
   topic arrives in order, as DDS delivers one writer's samples); if a topic
   skipped it, it is lost;
+- hops fall on the same steps as for a monitor fed from step 0 (window ends
+  at ``window - 1 + k hop``): a monitor that joins late starts at the next
+  hop boundary and skips the steps before it, so its updates are a subset of
+  the full run's, equal value for value;
 - lost steps are filled: a short run (``max_gap_fill`` steps) by linear
   interpolation between its neighbours, a longer one by NaN, which makes the
   affected channels read invalid until the window has passed the hole --
@@ -62,10 +66,11 @@ class StreamCounters:
     duplicates: int = 0  #: messages dropped as already seen
     lost: int = 0  #: steps filled in (missing or incomplete)
     interpolated: int = 0  #: of those, filled by interpolation
+    skipped: int = 0  #: steps before the first hop boundary of a monitor that joined late
 
     def as_dict(self) -> dict[str, int]:
         return {"steps": self.steps, "duplicates": self.duplicates, "lost_steps": self.lost,
-                "interpolated_steps": self.interpolated}
+                "interpolated_steps": self.interpolated, "skipped_steps": self.skipped}
 
 
 class StreamMonitor:
@@ -140,6 +145,10 @@ class StreamMonitor:
     # ------------------------------------------------------------ feeding
     def _feed(self, step: int, stamp_ns: int, row: FloatArray) -> list[StreamUpdate]:
         if self.first is None:
+            if step % self.config.hop_samples:  # not a hop boundary: wait for one (see module doc)
+                self.counters.skipped += 1
+                self._next_step = step + 1
+                return []
             self.first = (step, stamp_ns)
         if self._next_step is not None and step > self._next_step and self._last is not None:
             self._fill(step, stamp_ns, row)

@@ -159,3 +159,12 @@ def test_short_gap_interpolated_long_gap_reads_invalid_then_recovers() -> None:
     assert not any(ends[s].channels["carbody_vertical_accel"].valid for s in (1999, 2499, 2999))
     assert ends[3499].cdn.valid and ends[5999].cdn.valid
     assert [u.stamp_ns for u in updates] == [(s * 1_000_000) for s in sorted(ends)]
+
+
+def test_a_monitor_that_joins_late_keeps_the_full_runs_hops_value_for_value() -> None:
+    """Steps 0-729 never arrived: hops wait for the next boundary (step 1000, hop 500) and then equal the full run's."""
+    reference, _ = feed(MESSAGES)
+    late, stream = feed([m for m in MESSAGES if m[1][0] >= 730])
+    assert stream.first[0] == 1000 and stream.counters.skipped == 270
+    assert [u.step for u in late] == [2999, 3499, 3999]
+    assert summary(late) == summary(reference)[-3:]

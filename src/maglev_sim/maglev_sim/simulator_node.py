@@ -47,7 +47,7 @@ from std_msgs.msg import Header
 from maglev_common import topics
 from maglev_common.arrays import doubles
 from maglev_common.counting import CountedPublisher, counts_text, publish_counts
-from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING
+from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING, VIBRATION
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_common.validation import ConfigError
 from maglev_control.gains import make_bank
@@ -219,8 +219,8 @@ class SimulatorNode(Node):
 
         self.counted: list[CountedPublisher] = []
         self.frame_publisher = publisher(SensorFrame, topics.SENSORS, CONTROL_LOOP)
-        self.body_publisher = publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
-        self.force_publisher = publisher(MagnetForces, topics.MAGNET_FORCES, MONITORING)
+        self.body_publisher = publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
+        self.force_publisher = publisher(MagnetForces, topics.MAGNET_FORCES, VIBRATION)
         self.clock_publisher = publisher(Clock, topics.CLOCK, MONITORING)
         self.layout_publisher = publisher(VehicleLayout, topics.LAYOUT, LATCHED)
         self.event_publisher = publisher(SimulationEvent, topics.EVENTS, EVENT_LOG)
