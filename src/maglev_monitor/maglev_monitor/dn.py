@@ -51,6 +51,7 @@ class DnParams:
     min_samples_per_period: int = 32  #: coarser IMFs are spline-upsampled first
     max_upsample: int = 8  #: upper bound on that upsampling factor
     extend_fraction: float = 0.25  #: mirror this fraction of the window past each end
+    deviation_cap: float = 1.0  #: bound on each sample's weighted relative frequency deviation (0: none)
 
 
 @dataclass(frozen=True)
@@ -84,14 +85,24 @@ def dn_stage(
     amplitude: FloatArray,
     mean_frequency: FloatArray,
     mean_amplitude: FloatArray,
+    cap: float = 0.0,
 ) -> float:
     """DN of one mode from its instantaneous and local mean quantities.
 
     Inputs are already trimmed.  For constant amplitude this is the RMS
-    relative frequency deviation.
+    relative frequency deviation.  ``cap`` > 0 bounds each sample's weighted
+    deviation: one wave cannot swing its frequency by more than its mean
+    frequency (the instantaneous frequency would reach zero), so a larger
+    value means the IMF holds something else there -- two components in turn,
+    a wave that dies out -- where IA and A_z disagree by orders of magnitude.
+    Unbounded, a handful of such samples set the whole window's DN (seen: 1 %
+    of the samples giving 93 % of the mean square, DN 79 where the rest read
+    0.3).  The oracles (deviations up to 2 e = 0.4) are untouched.
     """
     dev = (frequency - mean_frequency) / mean_frequency
     dev = dev * (amplitude / mean_amplitude)
+    if cap > 0.0:
+        dev = np.clip(dev, -cap, cap)
     return float(np.sqrt(np.mean(dev * dev)))
 
 
@@ -211,7 +222,7 @@ def imf_dn(imf: FloatArray, fs: float, params: DnParams, trim: int) -> tuple[flo
     f_dom = float(np.median(f_z[keep]))
     if not f_dom > 0.0:
         raise ValueError("no positive mean frequency")
-    value = dn_stage(q.frequency[keep], q.amplitude[keep], f_z[keep], a_z[keep])
+    value = dn_stage(q.frequency[keep], q.amplitude[keep], f_z[keep], a_z[keep], params.deviation_cap)
     return value, f_dom
 
 

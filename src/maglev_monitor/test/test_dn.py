@@ -92,6 +92,30 @@ def test_envelope_does_not_overshoot_next_to_a_transient() -> None:
     assert 0.1 < result.value < 1.5
 
 
+def test_deviation_cap_bounds_a_window_whose_imf_holds_two_components_in_turn() -> None:
+    """hs77 bogie acceleration, 4 s after leaving an irregular section: a 1 Hz wave dying out, then 11 Hz ripple.
+
+    Where one gives way to the other the direct-quadrature amplitude is 500
+    times the local mean amplitude; uncapped, those samples alone read DN 79.
+    """
+    x = np.load(Path(__file__).parent / "data" / "bogie_vertical_section_exit.npy")
+    capped, uncapped = signal_dn(x, 200.0), signal_dn(x, 200.0, DnParams(deviation_cap=0.0))
+    assert capped.valid and 0.2 < capped.value < 1.0
+    assert uncapped.value > 10.0
+
+
+def test_dn_stage_cap_limits_single_samples_only() -> None:
+    ones = np.ones(1000)
+    frequency = ones * F0 * (1.0 + 0.1 * np.sin(np.arange(1000)))
+    spiked = frequency.copy()
+    spiked[500] = 400.0 * F0
+    plain = dn_stage(frequency, ones, ones * F0, ones, cap=1.0)
+    assert plain == pytest.approx(dn_stage(frequency, ones, ones * F0, ones))  # below the cap: no change
+    assert dn_stage(spiked, ones, ones * F0, ones) > 10.0
+    replaced = (frequency[500] / F0 - 1.0) ** 2  # the spiked sample's own square, now the cap's 1
+    assert dn_stage(spiked, ones, ones * F0, ones, cap=1.0) == pytest.approx(np.sqrt(plain**2 + (1.0 - replaced) / 1000))
+
+
 @pytest.mark.parametrize(
     ("signal", "reason"),
     [

@@ -25,6 +25,7 @@ dn:
   trim_min_s: 0.25         # ... and at least this (decimation/EMD edge effects)
   min_periods: 3.0         # slower IMFs (< 3 periods per window) are ignored
   extend_fraction: 0.25    # mirror-extend the window before sifting (end effects)
+  deviation_cap: 1.0       # per-sample bound on the weighted frequency deviation (0: none)
   min_samples_per_period: 32   # coarser IMFs are spline-upsampled for quadrature
   min_samples: 64
   min_extrema: 8
