@@ -113,7 +113,8 @@ def test_dn_stage_cap_limits_single_samples_only() -> None:
     assert plain == pytest.approx(dn_stage(frequency, ones, ones * F0, ones))  # below the cap: no change
     assert dn_stage(spiked, ones, ones * F0, ones) > 10.0
     replaced = (frequency[500] / F0 - 1.0) ** 2  # the spiked sample's own square, now the cap's 1
-    assert dn_stage(spiked, ones, ones * F0, ones, cap=1.0) == pytest.approx(np.sqrt(plain**2 + (1.0 - replaced) / 1000))
+    expected = np.sqrt(plain**2 + (1.0 - replaced) / 1000)
+    assert dn_stage(spiked, ones, ones * F0, ones, cap=1.0) == pytest.approx(expected)
 
 
 @pytest.mark.parametrize(
