@@ -8,7 +8,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from rosproc import REPO, pid_alive, run_to_end
+from rosproc import REPO, pid_alive, run_to_end, wait_until
 
 pytestmark = pytest.mark.system
 
@@ -100,8 +100,12 @@ def test_topic_info_and_hz_have_ros2cli_layout(start) -> None:
     hz = start("ros2", "topic", "hz", "/beat/heartbeat")
     rate = float(hz.wait_for_line(r"average rate: ([\d.]+)").group(1))
     assert 30.0 < rate < 70.0  # a 50 Hz timer, measured on a loaded 2-core machine
-    code, listing = run_to_end("ros2", "topic", "list", "-t")
-    assert "/beat/heartbeat [std_msgs/msg/String]" in listing.splitlines()
+
+    def listed() -> bool:  # each call is a fresh participant; here its discovery can outlast the settle time
+        code, listing = run_to_end("ros2", "topic", "list", "-t")
+        return code == 0 and "/beat/heartbeat [std_msgs/msg/String]" in listing.splitlines()
+
+    wait_until(listed, timeout=60, interval=0.5, message="the heartbeat in `ros2 topic list -t`")
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
