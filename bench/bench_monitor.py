@@ -153,7 +153,7 @@ def bench_latency(duration: float = 11.0) -> dict:
         simulator = RosProcess(["ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p",
                                 f"scenario:={scenario}", "-p", f"duration:={duration}"])
         processes.append(simulator)
-        monitor.wait_for_line(r"receiving vibration data from step 0 ", timeout=60)  # then let the run start
+        monitor.wait_for_line(r"analysing vibration data from step 0 ", timeout=60)  # then let the run start
         for k in range(2):
             processes.append(RosProcess(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
                                          "-p", f"partition:={k}/2"]))
