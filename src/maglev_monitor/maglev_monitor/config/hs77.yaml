@@ -51,7 +51,10 @@ channels:
   - name: carbody_vertical_accel
     role: vertical_carbody
     source: {topic: body_accelerations, body: carbody, axis: vertical}
-    rate_hz: 50.0
+    # The carbody's own modes are near 1 Hz, but at 600 km/h short guideway
+    # waves force it at up to 17 Hz (10 m): at 50 Hz such a window read DN
+    # 0.16 for a response that reads 0.02 at 200 Hz.
+    rate_hz: 200.0
     noise_floor: 1.0e-4   # m/s^2
   - name: bogie_vertical_accel
     role: vertical_bogie
@@ -66,7 +69,7 @@ channels:
   - name: carbody_lateral_accel
     role: lateral_carbody
     source: {topic: body_accelerations, body: carbody, axis: lateral}
-    rate_hz: 50.0
+    rate_hz: 200.0
     noise_floor: 1.0e-4
   - name: bogie_lateral_accel
     role: lateral_bogie
