@@ -8,8 +8,12 @@ and only then start the controllers: the listeners see the run from step 0.
 
 from __future__ import annotations
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
+
+from maglev_common import topics
+from maglev_common.qos import MONITORING
 
 LS20 = "ls20_german_high_80kmh"
 HS77 = "hs77_harmonic_600kmh"
@@ -44,3 +48,17 @@ def matched(ros: RosTestNode, topic: str) -> None:
     the run from its first message.
     """
     wait_until(lambda: ros.matched_publishers(topic) > 0, timeout=30.0, message=f"a matched publisher of {topic}")
+
+
+def heard_on_diagnostics(ros: RosTestNode, status_name: str, timeout: float = 30.0) -> None:
+    """Wait until a /diagnostics status named ``status_name`` reaches the test node.
+
+    ``matched`` sees the test's side of a match only; the node's writer may
+    not have matched the test's reader yet, and what it publishes meanwhile
+    on a volatile topic is lost. Readers are announced in the order they are
+    created, so once the node's /diagnostics writer has reached a reader
+    created after the others, its writers have matched those others too.
+    Call it after creating every other listener.
+    """
+    inbox = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+    inbox.wait_for(lambda message: any(s.name == status_name for s in message.status), timeout=timeout)

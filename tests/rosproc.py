@@ -13,7 +13,7 @@ import signal
 import subprocess
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -113,10 +113,15 @@ def pid_alive(pid: int) -> bool:
     return state != "Z"
 
 
-def wait_until(condition, timeout: float, interval: float = 0.05, message: str = "condition") -> None:
-    """Poll ``condition()`` until true; fail after ``timeout`` s."""
+def wait_until(condition, timeout: float, interval: float = 0.05,
+               message: str | Callable[[], str] = "condition") -> None:
+    """Poll ``condition()`` until true; fail after ``timeout`` s.
+
+    ``message`` may be a callable, to describe the state at the moment of failure.
+    """
     deadline = time.monotonic() + timeout
     while not condition():
         if time.monotonic() > deadline:
-            raise AssertionError(f"{message} not reached within {timeout} s")
+            text = message() if callable(message) else message
+            raise AssertionError(f"{text} not reached within {timeout} s")
         time.sleep(interval)

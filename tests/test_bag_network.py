@@ -31,7 +31,7 @@ from ament_index_python.packages import get_package_share_directory
 from bagtools import info_counts, recoverable_counts
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
-from network import HS77, container_command, matched, simulator_command
+from network import HS77, container_command, heard_on_diagnostics, matched, simulator_command
 from rclpy.serialization import deserialize_message
 from rosbags.rosbag2 import Reader as RosbagsReader
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
@@ -65,6 +65,7 @@ SIMULATOR_TOPICS = (*FRAME_TOPICS, topics.CLOCK, topics.LAYOUT, topics.EVENTS, t
 MONITOR_TOPICS = (topics.DN, topics.CDN_STATUS, topics.CDN_ALARM)
 REPLAYED = (topics.LAYOUT, topics.BODY_ACCELERATIONS, topics.MAGNET_FORCES)
 SIMULATOR_STATUS = "maglev: simulator"  # DiagnosticStatus.name of the simulator's /diagnostics
+MONITOR_STATUS = "maglev: monitor"
 MAGLEV_TYPES = ("maglev_msgs", "diagnostic_msgs", "rosgraph_msgs")
 LOG_TIME = re.compile(r"^\[\w+\] \[(\d+\.\d+)\]")
 
@@ -333,11 +334,15 @@ def test_replayed_bag_reproduces_the_live_monitor(live_run: LiveRun, start, ros:
     monitor = start(*monitor_command())
     matched(ros, topics.CDN_STATUS)
     matched(ros, topics.CDN_ALARM)
+    heard_on_diagnostics(ros, MONITOR_STATUS)
     player = start("ros2", "bag", "play", str(live_run.bag), "--topics", *REPLAYED, "--wait-for-subscribers",
                    "--fast")
     assert player.wait(timeout=60) == 0, player.output
     wait_until(lambda: len(status.snapshot()) >= len(live[topics.CDN_STATUS])
-               and len(alarms.snapshot()) >= len(live[topics.CDN_ALARM]), timeout=30, message="the replay's results")
+               and len(alarms.snapshot()) >= len(live[topics.CDN_ALARM]), timeout=30,
+               message=lambda: f"the replay's results ({len(status.snapshot())} of {len(live[topics.CDN_STATUS])} "
+                               f"status, {len(alarms.snapshot())} of {len(live[topics.CDN_ALARM])} alarm messages; "
+                               f"monitor said:\n{monitor.output}\nplayer said:\n{player.output})")
     monitor.wait_for_line(r"analysing vibration data from step 0 ", timeout=1)
     assert_same_status(live[topics.CDN_STATUS], status.snapshot())
     assert_same_alarms(live[topics.CDN_ALARM], alarms.snapshot())

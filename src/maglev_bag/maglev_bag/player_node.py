@@ -8,8 +8,12 @@ volatile topic's first messages are lost to a subscriber that has not yet
 matched the player's new publisher, so ``wait_for_subscribers`` holds the
 playback until every replayed topic has one (rosbag's
 ``--wait-for-subscribers``; what a test feeding a running node from the
-first message needs). The playback runs in its own thread so the executor
-stays free; when it ends (and not looping) the process exits 0.
+first message needs). Reliable topics are published keep-all: a subscriber
+that is slow, or whose side of the match completes after playback began,
+holds the playback back instead of losing samples (so a late joiner of a
+latched topic may get more history than the recorded depth). The playback
+runs in its own thread so the executor stays free; when it ends (and not
+looping) the process exits 0.
 """
 
 from __future__ import annotations
@@ -19,8 +23,9 @@ import time
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
 from maglev_bag import qos
@@ -29,9 +34,10 @@ from maglev_bag.reader import BagMessage, BagReader
 from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 
-VOLATILE_DEPTH = 1000  # deep enough that a fast replay does not overwrite unacknowledged samples
+BEST_EFFORT_DEPTH = 1000  # samples a best-effort writer keeps (reliable ones keep all until acknowledged)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 MATCH_POLL = 0.02  # s between looks at the publishers' matched subscriptions
+FULL_HISTORY_RETRY = 0.005  # s before publishing again into a history full of unacknowledged samples
 
 
 class Player(Node):
@@ -57,6 +63,7 @@ class Player(Node):
         self._clock_period = 1.0 / clock_hz if clock_hz else 0.0
         self._stop = threading.Event()
         self._announced: set[str] = set()
+        self._held_back = False
         self.played = 0
         self._thread = threading.Thread(target=self._run, name="playback", daemon=True)
         self._thread.start()
@@ -75,9 +82,13 @@ class Player(Node):
             cls = message_class(info.type)
         except LookupError as error:
             raise StartupError(f"cannot replay '{topic}': {error}") from None
-        latched = qos.all_have(info.offered_qos_profiles, "durability", "transient_local")
-        depth = max(1, *(int(p.get("depth") or 0) for p in info.offered_qos_profiles)) if latched else VOLATILE_DEPTH
-        return self.create_publisher(cls, topic, matching_qos(info.offered_qos_profiles, depth))
+        offered = info.offered_qos_profiles
+        latched = qos.all_have(offered, "durability", "transient_local")
+        depth = max(1, *(int(p.get("depth") or 0) for p in offered)) if latched else BEST_EFFORT_DEPTH
+        profile = matching_qos(offered, depth, keep_all=True)
+        if profile.reliability == ReliabilityPolicy.BEST_EFFORT:  # nothing is acknowledged: keep the last only
+            profile.history = HistoryPolicy.KEEP_LAST
+        return self.create_publisher(cls, topic, profile)
 
     # -- playback thread -------------------------------------------------------
 
@@ -136,7 +147,17 @@ class Player(Node):
                 return False
 
     def _publish(self, message: BagMessage) -> None:
-        self._outputs[message.topic].publish(message.data)
+        publisher = self._outputs[message.topic]
+        while True:
+            try:
+                publisher.publish(message.data)
+                break
+            except _rclpy.RCLError:  # a reliable writer's history is full of unacknowledged samples: wait for room
+                if not self._held_back:
+                    self._held_back = True
+                    self.get_logger().info(f"A subscriber of '{message.topic}' is behind; playback waits for it")
+                if not self.context.ok() or self._stop.wait(FULL_HISTORY_RETRY):
+                    return
         self.played += 1
         if message.topic not in self._announced:
             self._announced.add(message.topic)
