@@ -21,16 +21,13 @@ from pathlib import Path
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from network import heard_on_diagnostics
+from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
 from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
 from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus, ControlPoint, DnArray, VehicleLayout
-
-try:  # the test helper's node class (renamed so that pytest does not collect it)
-    from rosnode import RosTestNode
-except ImportError:
-    from rosnode import TestNode as RosTestNode
 
 pytestmark = pytest.mark.system
 
@@ -72,6 +69,7 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     status = listener.listen(CdnStatus, topics.CDN_STATUS, MONITORING)
     dn = listener.listen(DnArray, topics.DN, MONITORING)
     alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+    heard_on_diagnostics(listener, "maglev: monitor")
     # The lockstep simulator re-sends its first frame until every control point answers: start the PID
     # containers only once the monitor receives it, so that the monitor sees the run from step 0.
     simulator = start("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",

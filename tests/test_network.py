@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
-from network import HS77, LS20, containers, matched, simulator_command
+from network import HS77, LS20, containers, heard_on_diagnostics, matched, simulator_command
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rosgraph_msgs.msg import Clock
@@ -90,6 +90,7 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
     record = tmp_path / "run.npz"
     simulator = start(*simulator_command(LS20, duration, f"record_path:={record}"))
     matched(ros, topics.CLOCK)  # before the controllers: the run (2 s of wall time) must not pass unseen
+    heard_on_diagnostics(ros, "maglev: simulator")  # and the simulator's writers have matched the test's readers
     start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
     start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
           "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
