@@ -26,7 +26,7 @@ from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
-from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
+from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING, VIBRATION
 from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus, ControlPoint, DnArray, VehicleLayout
 
 pytestmark = pytest.mark.system
@@ -184,11 +184,11 @@ def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, t
     layout = listener.node.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
     layout.publish(VehicleLayout(vehicle="hs77", control_period=0.001, control_points=[
         ControlPoint(id=0, name="cp00_smag1L_front", kind=ControlPoint.KIND_LEVITATION, body="smag1L")]))
-    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, MONITORING)
+    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
     message = BodyAccelerations(step=0, body_names=["carbody", "bogie1"], body_kinds=["carbody", "bogie"],
                                 vertical=[0.0, 0.0], lateral=[0.0, 0.0])
 
-    def publish_until_exit() -> bool:  # volatile topic: repeat until the new monitor has matched and read it
+    def publish_until_exit() -> bool:  # repeat: the monitor subscribes only once it has seen this publisher
         bodies.publish(message)
         return monitor.popen.poll() is not None
 
