@@ -12,7 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 
@@ -51,7 +51,9 @@ class RosTestNode:
         rclpy.init(context=self.context)
         self.node = Node(name, context=self.context)
         self.subscriptions: dict[str, object] = {}
-        self.executor = MultiThreadedExecutor(num_threads=2, context=self.context)
+        # Single-threaded: rclpy's multi-threaded executor here can stop serving a subscription whose
+        # reader history filled up (seen: 5400 of 8000 replayed messages taken, then none).
+        self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import re
 import signal
+import time
 from pathlib import Path
 
 import pytest
 from bagtools import info_counts as counts
 from bagtools import recoverable
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
+from rosnode import RosTestNode
 from rosproc import run_to_end, wait_until
 from std_msgs.msg import String
 
@@ -107,6 +110,32 @@ def test_latched_topic_replays_latched_to_a_late_subscriber(start, tmp_path: Pat
     player.wait_for_line("Published first message on '/layout'")
     code, output = run_to_end("ros2", "topic", "echo", "/layout", "--once", "--timeout", "20")
     assert code == 0 and "data: layout v1" in output, output
+
+
+def test_fast_play_into_a_slow_subscriber_loses_nothing(start, tmp_path: Path) -> None:
+    """A reliable topic replayed ``--fast`` waits for a subscriber that is behind instead of dropping samples.
+
+    8000 messages outrun a 0.2 ms-per-message reader's DDS history: a keep-last
+    writer (depth 1000) would overwrite about a third of them unacknowledged.
+    """
+    count = 8000
+    bag = make_bag(tmp_path / "bag", [1e-4 * i for i in range(count)])
+    ros = RosTestNode("slow_subscriber")
+    received: list[str] = []
+
+    def slow(message: String) -> None:
+        received.append(message.data)
+        time.sleep(0.0002)  # the work a slow subscriber does per message, not synchronisation
+
+    try:
+        ros.node.create_subscription(String, "/chatter", slow, QoSProfile(
+            history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
+        player = start("ros2", "bag", "play", str(bag), "--fast", "--wait-for-subscribers")
+        assert player.wait(timeout=120) == 0, player.output
+        wait_until(lambda: len(received) >= count, timeout=30, message=lambda: f"{len(received)} of {count} messages")
+        assert received == [f"hello {i}" for i in range(count)]
+    finally:
+        ros.close()
 
 
 def test_player_stops_after_the_last_message(tmp_path: Path) -> None:

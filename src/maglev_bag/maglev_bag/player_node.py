@@ -11,18 +11,22 @@ playback until every replayed topic has one (rosbag's
 first message needs). Reliable topics are published keep-all: a subscriber
 that is slow, or whose side of the match completes after playback began,
 holds the playback back instead of losing samples (so a late joiner of a
-latched topic may get more history than the recorded depth). The playback
-runs in its own thread so the executor stays free; when it ends (and not
-looping) the process exits 0.
+latched topic may get more history than the recorded depth). Its end
+waits, up to ``wait_acked_timeout`` ms, until every subscriber has
+acknowledged every sample: exiting earlier would take the samples still in
+flight with the process. The playback runs in its own thread so the executor
+stays free; when it ends (and not looping) the process exits 0.
 """
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Sequence
 
 from builtin_interfaces.msg import Time
+from rclpy.duration import Duration
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -37,6 +41,8 @@ from maglev_common.runtime import StartupError, request_stop, run_nodes
 BEST_EFFORT_DEPTH = 1000  # samples a best-effort writer keeps (reliable ones keep all until acknowledged)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 MATCH_POLL = 0.02  # s between looks at the publishers' matched subscriptions
+DEFAULT_ACKED_TIMEOUT_MS = 10_000  # how long the end of playback waits for acknowledgements
+ACK_POLL = Duration(seconds=0.1)  # between looks at the stop flag while waiting for acknowledgements
 FULL_HISTORY_RETRY = 0.005  # s before publishing again into a history full of unacknowledged samples
 
 
@@ -53,6 +59,8 @@ class Player(Node):
         self._delay = float(declare(self, "delay", 0.0, lambda v: v >= 0, "must be >= 0 s"))
         clock_hz = float(declare(self, "clock", 0.0, lambda v: v >= 0, "must be >= 0 Hz (0: no /clock)"))
         self._wait_for_subscribers = bool(declare(self, "wait_for_subscribers", False))
+        self._acked_timeout_ms = int(declare(self, "wait_acked_timeout", DEFAULT_ACKED_TIMEOUT_MS, lambda v: v >= -1,
+                                             "must be >= -1 ms (-1: do not wait, 0: wait as long as it takes)"))
         try:
             self._reader = BagReader(path)
         except BagError as error:
@@ -117,10 +125,25 @@ class Player(Node):
             if not self._stop.is_set():
                 self.get_logger().info(f"Playback finished: {self.played} messages published "
                                        f"in {time.monotonic() - started:.3f} s")
+                self._wait_for_acknowledgements()
                 request_stop(0, "playback finished")
         except BagError as error:
             self.get_logger().error(str(error))
             request_stop(1, "bag unreadable")
+
+    def _wait_for_acknowledgements(self) -> None:
+        """Keep the process (and so the samples in flight) until every reliable subscriber has acknowledged."""
+        if self._acked_timeout_ms < 0:
+            return
+        deadline = time.monotonic() + self._acked_timeout_ms / 1000.0 if self._acked_timeout_ms else math.inf
+        pending = list(self._outputs.items())
+        while pending and not self._stop.is_set():
+            pending = [(topic, p) for topic, p in pending if not p.wait_for_all_acked(ACK_POLL)]
+            if pending and time.monotonic() >= deadline:
+                self.get_logger().warning(
+                    f"after {self._acked_timeout_ms} ms, subscribers of {', '.join(t for t, _ in pending)} have not "
+                    "acknowledged every message; they may miss the last ones (raise --wait-for-all-acked)")
+                return
 
     def _play_once(self) -> None:
         start_ns = self._reader.metadata.starting_time_ns + self._offset_ns

@@ -94,6 +94,9 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
                       help="list of topics to be remapped: in the form 'old_topic1:=new_topic1 ...'")
     play.add_argument("--wait-for-subscribers", action="store_true",
                       help="Hold playback until every replayed topic has a subscriber, so none misses the start")
+    play.add_argument("--wait-for-all-acked", type=int, default=10_000, metavar="TIMEOUT",
+                      help="Before exiting, wait up to TIMEOUT ms until every reliable subscriber has acknowledged "
+                           "every message (0: as long as it takes, -1: do not wait; default 10000)")
     play.set_defaults(handler=bag_play)
 
 
@@ -119,7 +122,8 @@ def play_arguments(options: argparse.Namespace) -> list[str]:
     args = [*_param("bag", options.bag_path), *_param("rate", options.rate), *_param("fast", options.fast),
             *_param("loop", options.loop), *_param("clock", float(options.clock)),
             *_param("start_offset", float(options.start_offset)), *_param("delay", float(options.delay)),
-            *_param("wait_for_subscribers", options.wait_for_subscribers)]
+            *_param("wait_for_subscribers", options.wait_for_subscribers),
+            *_param("wait_acked_timeout", options.wait_for_all_acked)]
     if options.topics:
         args += _param("topics", list(options.topics))
     for rule in options.remap:
