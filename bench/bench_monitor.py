@@ -29,7 +29,6 @@ import platform  # noqa: E402
 import re  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
-import threading  # noqa: E402
 import time  # noqa: E402
 from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -38,7 +37,7 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "tests"))  # the system-test process helpers
+sys.path.insert(0, str(ROOT / "tests"))  # the system-test process and node helpers
 
 from rosproc import RosProcess  # noqa: E402
 
@@ -87,35 +86,22 @@ class Listener:
     """Arrival wall times of body accelerations (per step), CDN status and alarms (per window end)."""
 
     def __init__(self) -> None:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.node import Node
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+        from rosnode import RosTestNode
 
         from maglev_common import topics
         from maglev_common.qos import EVENT_LOG, MONITORING
         from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus
 
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context)
-        self.node = Node("monitor_bench", context=self.context)
+        self.ros = RosTestNode("monitor_bench")
+        node = self.ros.node
         keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
         self.steps: dict[int, float] = {}
         self.status: dict[int, float] = {}
         self.alarms: list[tuple[int, float, str]] = []
-        self.node.create_subscription(BodyAccelerations, topics.BODY_ACCELERATIONS, self._on_body, keep_all)
-        self.node.create_subscription(CdnStatus, topics.CDN_STATUS, self._on_status, MONITORING)
-        self.node.create_subscription(CdnAlarm, topics.CDN_ALARM, self._on_alarm, EVENT_LOG)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-
-    def _spin(self) -> None:
-        try:
-            self.executor.spin()
-        except Exception:  # noqa: BLE001 - context shut down at the end
-            pass
+        node.create_subscription(BodyAccelerations, topics.BODY_ACCELERATIONS, self._on_body, keep_all)
+        node.create_subscription(CdnStatus, topics.CDN_STATUS, self._on_status, MONITORING)
+        node.create_subscription(CdnAlarm, topics.CDN_ALARM, self._on_alarm, EVENT_LOG)
 
     @staticmethod
     def _ns(header) -> int:
@@ -132,11 +118,7 @@ class Listener:
             self.alarms.append((self._ns(message.header), time.monotonic(), message.source))
 
     def close(self) -> None:
-        import rclpy
-
-        self.executor.shutdown(timeout_sec=2.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        self.ros.close()
 
 
 def bench_latency(duration: float = 11.0) -> dict:
