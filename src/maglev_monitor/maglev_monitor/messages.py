@@ -34,7 +34,7 @@ def layout_of(message) -> Layout:
     return Layout(message.vehicle, message.control_period, points)
 
 
-def doubles(field) -> np.ndarray:
+def float_array(field) -> np.ndarray:
     """A float64[] field as NumPy: a view of rclpy's array.array (no copy), else a conversion."""
     return np.frombuffer(field, dtype=np.float64) if isinstance(field, array) else np.asarray(field, dtype=np.float64)
 
@@ -46,8 +46,8 @@ def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
     """
     if kind == ACCELERATIONS:
         return stream.accelerations(message.step, stamp_ns(message.header), message.body_names,
-                                    message.body_kinds, doubles(message.vertical), doubles(message.lateral))
+                                    message.body_kinds, float_array(message.vertical), float_array(message.lateral))
     if kind == FORCES:
         return stream.forces(message.step, stamp_ns(message.header), message.control_point_ids,
-                             doubles(message.force))
+                             float_array(message.force))
     raise ValueError(f"unknown message kind {kind!r}")

@@ -24,6 +24,7 @@ from std_msgs.msg import Header  # noqa: E402
 
 from maglev_bag import BagWriter, TopicInfo, full_definition, qos  # noqa: E402
 from maglev_common import topics  # noqa: E402
+from maglev_common.arrays import doubles  # noqa: E402
 from maglev_monitor import analysis  # noqa: E402
 from maglev_monitor.config import load_config, with_timing  # noqa: E402
 from maglev_monitor.messages import layout_of  # noqa: E402
@@ -33,7 +34,8 @@ from maglev_msgs.msg import BodyAccelerations, CdnStatus, MagnetForces, SensorFr
 from maglev_sim.runner import run  # noqa: E402
 from maglev_sim.scenario import load_scenario  # noqa: E402
 from maglev_sim.simulation import Simulation  # noqa: E402
-from maglev_sim.simulator_node import body_kind, doubles, layout_message, stamp  # noqa: E402
+from maglev_sim.simulator_node import layout_message, stamp  # noqa: E402
+from maglev_sim.vehicle import body_kind  # noqa: E402
 
 T0 = 1_767_268_800_000_000_000  # receive times: ns since epoch
 WINDOW, HOP, DURATION = 4.0, 1.0, 6.0  # -> hops at 4, 5, 6 s
