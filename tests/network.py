@@ -9,6 +9,7 @@ and only then start the controllers: the listeners see the run from step 0.
 from __future__ import annotations
 
 from diagnostic_msgs.msg import DiagnosticArray
+from pace import scaled
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
@@ -19,10 +20,19 @@ LS20 = "ls20_german_high_80kmh"
 HS77 = "hs77_harmonic_600kmh"
 
 
+# The simulator's wall-clock limits, at this run's pace: a slow day must not fault a working controller.
+WALL_CLOCK_LIMITS = {"startup_timeout": 60.0, "controller_timeout": 2.0}
+
+
 def simulator_command(scenario: str, duration: float, *params: str) -> list[str]:
-    """``ros2 run maglev_sim simulator`` with the scenario, duration and extra ``name:=value`` parameters."""
+    """``ros2 run maglev_sim simulator`` with the scenario, duration and extra ``name:=value`` parameters.
+
+    The wall-clock limits default to the node's, scaled with the pace; a ``params`` entry overrides them.
+    """
+    given = {param.split(":=", 1)[0] for param in params}
+    limits = [f"{name}:={scaled(seconds):g}" for name, seconds in WALL_CLOCK_LIMITS.items() if name not in given]
     args = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]
-    for param in params:
+    for param in (*limits, *params):
         args += ["-p", param]
     return ["ros2", "run", "maglev_sim", "simulator", "--ros-args", *args]
 

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from typing import Any
 
 import rclpy
+from pace import Patience
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -33,14 +34,21 @@ class Inbox:
             return list(self.messages)
 
     def wait_for(self, predicate: Callable[[Any], bool], timeout: float) -> Any:
-        """The first message satisfying ``predicate``; fails after ``timeout`` s."""
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            for message in self.snapshot():
+        """The first message satisfying ``predicate``.
+
+        Fails after ``scaled(timeout)`` s in which no new message arrived.
+        """
+        patience = Patience(timeout, lambda: len(self.messages))
+        checked = 0
+        while True:
+            messages = self.snapshot()
+            for message in messages[checked:]:
                 if predicate(message):
                     return message
+            checked = len(messages)
+            if patience.expired():
+                raise AssertionError(f"no matching message after {patience.describe()} ({checked} received)")
             time.sleep(0.02)
-        raise AssertionError(f"no matching message within {timeout} s ({len(self.snapshot())} received)")
 
 
 class RosTestNode:

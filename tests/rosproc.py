@@ -2,7 +2,9 @@
 
 Tests wait on conditions (a line of output, a message) with timeouts, never
 on fixed sleeps, and every process a test starts is ended by its PID when
-the test finishes, whatever happened.
+the test finishes, whatever happened. Timeouts scale with the machine's
+measured pace, and a wait on a process lasts as long as it keeps printing
+(see :mod:`pace`).
 """
 
 from __future__ import annotations
@@ -15,6 +17,8 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
+
+from pace import Patience
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -57,9 +61,12 @@ class RosProcess:
             return "\n".join(self.lines)
 
     def wait_for_line(self, pattern: str, timeout: float = 30.0) -> re.Match[str]:
-        """The first output line matching ``pattern``; fails after ``timeout`` s."""
+        """The first output line matching ``pattern``.
+
+        Fails once the process has printed nothing for ``scaled(timeout)`` s, or has ended.
+        """
         regex = re.compile(pattern)
-        deadline = time.monotonic() + timeout
+        patience = Patience(timeout, lambda: len(self.lines))
         checked = 0
         with self._changed:
             while True:
@@ -68,19 +75,29 @@ class RosProcess:
                     if match:
                         return match
                 checked = len(self.lines)
-                remaining = deadline - time.monotonic()
-                if remaining <= 0 or (self.popen.poll() is not None and not self._reader.is_alive()):
+                if patience.expired() or (self.popen.poll() is not None and not self._reader.is_alive()):
                     raise AssertionError(
-                        f"no line matching {pattern!r} within {timeout} s from "
+                        f"no line matching {pattern!r} after {patience.describe()} from "
                         f"{' '.join(self.command)}; output:\n{self.output_unlocked()}"
                     )
-                self._changed.wait(timeout=min(remaining, 0.5))
+                self._changed.wait(timeout=min(patience.remaining(), 0.5) or 0.05)
 
     def output_unlocked(self) -> str:
         return "\n".join(self.lines)
 
     def wait(self, timeout: float = 60.0) -> int:
-        code = self.popen.wait(timeout=timeout)
+        """The exit status, once the process ends.
+
+        Raises ``subprocess.TimeoutExpired`` once it has printed nothing for ``scaled(timeout)`` s.
+        """
+        patience = Patience(timeout, lambda: len(self.lines))
+        while True:
+            try:
+                code = self.popen.wait(timeout=min(patience.remaining(), 0.5) or 0.05)
+                break
+            except subprocess.TimeoutExpired:
+                if patience.expired():
+                    raise subprocess.TimeoutExpired(self.command, patience.timeout, output=self.output) from None
         self._reader.join(timeout=5.0)
         return code
 
@@ -114,14 +131,15 @@ def pid_alive(pid: int) -> bool:
 
 
 def wait_until(condition, timeout: float, interval: float = 0.05,
-               message: str | Callable[[], str] = "condition") -> None:
-    """Poll ``condition()`` until true; fail after ``timeout`` s.
+               message: str | Callable[[], str] = "condition",
+               progress: Callable[[], object] | None = None) -> None:
+    """Poll ``condition()`` until true; fail after ``scaled(timeout)`` s without ``progress()`` changing.
 
     ``message`` may be a callable, to describe the state at the moment of failure.
     """
-    deadline = time.monotonic() + timeout
+    patience = Patience(timeout, progress)
     while not condition():
-        if time.monotonic() > deadline:
+        if patience.expired():
             text = message() if callable(message) else message
-            raise AssertionError(f"{text} not reached within {timeout} s")
+            raise AssertionError(f"{text} not reached after {patience.describe()}")
         time.sleep(interval)

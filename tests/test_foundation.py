@@ -15,6 +15,7 @@ pytestmark = pytest.mark.system
 MESSAGE_FILES = sorted(p.stem for p in (REPO / "src" / "maglev_msgs" / "msg").glob("*.msg"))
 
 
+@pytest.mark.quick
 def test_every_maglev_message_round_trips_between_two_processes(start) -> None:
     relay = start("ros2", "run", "maglev_common", "interface_relay")
     relay.wait_for_line(r"relaying \d+ maglev_msgs types")
@@ -72,6 +73,7 @@ def echo_once(topic: str) -> str:
     return output
 
 
+@pytest.mark.quick
 def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, two_node_launch: Path) -> None:
     launch = start("ros2", "launch", str(two_node_launch), "greeting:=from-launch-argument")
     pids = [

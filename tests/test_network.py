@@ -12,6 +12,7 @@ import pytest
 from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
 from network import HS77, LS20, containers, heard_on_diagnostics, matched, simulator_command
+from pace import scaled
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rosgraph_msgs.msg import Clock
@@ -51,6 +52,7 @@ def ros():
     node.close()
 
 
+@pytest.mark.quick
 @pytest.mark.parametrize("scenario, duration, container_count", [(LS20, 1.0, 1), (HS77, 0.5, 2)])
 def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario: str, duration: float,
                                                  container_count: int) -> None:
@@ -69,7 +71,7 @@ def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario
 def parameter_client(ros: RosTestNode, node_name: str):
     """A connected client of the node's set_parameters service."""
     client = ros.node.create_client(SetParameters, f"{node_name}/set_parameters")
-    assert client.wait_for_service(timeout_sec=20.0)
+    assert client.wait_for_service(timeout_sec=scaled(20.0))
     return client
 
 
@@ -124,7 +126,7 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
 
 
 def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, ros: RosTestNode) -> None:
-    timeout = 0.5
+    timeout = scaled(0.5)
     survivors = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                             "-r", "__node:=pid_container_0", "-p", "partition:=0/2"])
     victim = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
@@ -146,7 +148,7 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
                 lambda e, p=point: e.kind == SimulationEvent.CONTROLLER_TIMEOUT and e.control_point_id == p, timeout=20)
         assert all(f"cp{p:02d}_" in faults[p].text for p in faults)
         waited = [float(f.text.split("did not answer for ")[1].split(" s")[0]) for f in faults.values()]
-        assert max(waited) < timeout + 0.5
+        assert max(waited) < timeout + scaled(0.5)
         error = diagnostics.wait_for(
             lambda d: any(s.level == s.ERROR and "cp10_mod3R_front" in s.message for s in d.status), timeout=20)
         assert error
