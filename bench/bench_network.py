@@ -3,11 +3,16 @@
 Prints and writes ``bench/results/network.json``:
 
 - the floor: bare rclpy ping-pong round trip between two processes
-  (Float64MultiArray of 60 doubles, EventsExecutor on both sides);
-- lockstep real-time factor (simulated s per wall s, start-up excluded) of
-  ``ls20`` and ``hs77`` at 1 kHz control with every PID node over DDS, hosted
-  in one ``pid_container`` process (and, for hs77, in two);
-- real-time mode on ``hs77``: share of voltages that arrived late.
+  (Float64MultiArray of 60 doubles, typed, EventsExecutor on both sides),
+  measured before and after the runs (their mean is the unit);
+- lockstep real-time factor (simulated s per wall s, start-up excluded) and
+  step time of ``ls20`` and ``hs77`` at 1 kHz control with every PID node over
+  DDS, hosted in one ``pid_container`` process (and, for hs77, in two), and of
+  the demo configuration (hs77 with the monitor and a recorder of all topics);
+  each step time also as a multiple of the round trip, which moves with the
+  machine less than absolute figures do;
+- real-time mode on ``hs77``: share of voltages that arrived late, and the
+  simulator's own start-up estimate of what the machine can keep.
 
 Run from a shell with the workspace environment (``./dev shell`` or
 ``source scripts/env.sh``): ``python bench/bench_network.py``.
@@ -22,11 +27,13 @@ import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
 RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
+CAPACITY_LINE = re.compile(r"real-time capacity: .*")
 
 ECHO_SCRIPT = """
 import rclpy
@@ -88,42 +95,77 @@ def ping_pong(round_trips: int = 2000) -> dict[str, float]:
     return {"median_us": statistics.median(times), "p99_us": times[int(0.99 * len(times))]}
 
 
-def network_run(scenario: str, duration: float, mode: str = "lockstep", processes: int = 1) -> dict[str, float]:
-    """Run simulator + PID containers; the simulator's own steady real-time factor."""
-    containers = [
-        subprocess.Popen(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
-                          "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{processes}"],
-                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        for k in range(processes)
-    ]
-    try:
-        finished = subprocess.run(
-            ["ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",
-             "-p", f"duration:={duration}", "-p", f"mode:={mode}"],
-            capture_output=True, text=True, timeout=600)
-    finally:
-        for process in containers:
-            process.send_signal(2)
-        for process in containers:
-            process.wait(timeout=30)
-    match = RATE_LINE.search(finished.stdout + finished.stderr)
+DEMO_READERS = "[/maglev/body_accelerations:2, /maglev/magnet_forces:2, /maglev/sensors:2, /clock:1]"
+
+
+def start_quiet(command: list[str]) -> subprocess.Popen:
+    return subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def stop_all(processes: list[subprocess.Popen]) -> None:
+    """SIGINT each (a recorder closes its bag), then wait; by PID, in reverse start order."""
+    for process in reversed(processes):
+        process.send_signal(2)
+    for process in reversed(processes):
+        process.wait(timeout=120)
+
+
+def network_run(scenario: str, duration: float, mode: str = "lockstep", processes: int = 1,
+                monitor_and_recorder: bool = False) -> dict[str, float | str]:
+    """Run simulator + PID containers (+ monitor and recorder, as the demo); the simulator's steady figures."""
+    helpers = []
+    sim_params = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}", "-p", f"mode:={mode}"]
+    with tempfile.TemporaryDirectory(prefix="bench-network-") as scratch:
+        if monitor_and_recorder:
+            helpers.append(start_quiet(["ros2", "run", "maglev_monitor", "monitor", "--ros-args",
+                                        "-p", "window:=4.0", "-p", "hop:=1.0"]))
+            helpers.append(start_quiet(["ros2", "bag", "record", "-a", "-o", str(Path(scratch) / "bag")]))
+            sim_params += ["-p", f"wait_for_subscribers:={DEMO_READERS}"]
+        helpers += [start_quiet(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
+                                 "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{processes}"])
+                    for k in range(processes)]
+        try:
+            finished = subprocess.run(["ros2", "run", "maglev_sim", "simulator", "--ros-args", *sim_params],
+                                      capture_output=True, text=True, timeout=1800)
+        finally:
+            stop_all(helpers)
+    output = finished.stdout + finished.stderr
+    match = RATE_LINE.search(output)
     if not match:
-        raise RuntimeError(f"{scenario}: no summary line\n{finished.stdout}\n{finished.stderr}")
-    return {"real_time_factor": float(match.group(1)), "late_percent": float(match.group(2)),
-            "steps_per_second": float(match.group(1)) * 1000.0}
+        raise RuntimeError(f"{scenario}: no summary line\n{output}")
+    factor = float(match.group(1))
+    result: dict[str, float | str] = {"real_time_factor": factor, "late_percent": float(match.group(2)),
+                                      "step_us": 1e3 / factor}
+    capacity = CAPACITY_LINE.search(output)
+    if capacity:
+        result["start_up_estimate"] = capacity.group(0)
+    return result
 
 
 def main() -> int:
     os.environ.setdefault("ROS_DOMAIN_ID", str(80 + os.getpid() % 20))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    hs77, ls20 = "hs77_harmonic_600kmh", "ls20_german_high_80kmh"
+    floor_before = ping_pong()
+    runs = {
+        "lockstep_ls20": network_run(ls20, 5.0),
+        "lockstep_hs77": network_run(hs77, 5.0),
+        "lockstep_hs77_two_containers": network_run(hs77, 5.0, processes=2),
+        "lockstep_hs77_demo_monitor_and_recorder": network_run(hs77, 5.0, monitor_and_recorder=True),
+        "realtime_hs77": network_run(hs77, 5.0, mode="realtime"),
+    }
+    floor_after = ping_pong()
+    round_trip = (floor_before["median_us"] + floor_after["median_us"]) / 2
+    for figures in runs.values():
+        figures["round_trips_per_step"] = round(float(figures["step_us"]) / round_trip, 2)
+        figures["step_us"] = round(float(figures["step_us"]), 1)
     results = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
                    f"{platform.python_version()}",
-        "ping_pong_60_doubles": ping_pong(),
-        "lockstep_ls20": network_run("ls20_german_high_80kmh", 5.0),
-        "lockstep_hs77": network_run("hs77_harmonic_600kmh", 5.0),
-        "lockstep_hs77_two_containers": network_run("hs77_harmonic_600kmh", 5.0, processes=2),
-        "realtime_hs77": network_run("hs77_harmonic_600kmh", 5.0, mode="realtime"),
+        "date": time.strftime("%Y-%m-%d"),
+        "ping_pong_60_doubles": {"median_us": round(round_trip, 1), "before_us": floor_before,
+                                 "after_us": floor_after},
+        **runs,
     }
     print(json.dumps(results, indent=2))
     RESULTS.parent.mkdir(parents=True, exist_ok=True)

@@ -30,7 +30,7 @@ def simulator_command(scenario: str, duration: float, *params: str) -> list[str]
     The wall-clock limits default to the node's, scaled with the pace; a ``params`` entry overrides them.
     """
     given = {param.split(":=", 1)[0] for param in params}
-    limits = [f"{name}:={scaled(seconds):g}" for name, seconds in WALL_CLOCK_LIMITS.items() if name not in given]
+    limits = [f"{name}:={scaled(seconds):.3f}" for name, seconds in WALL_CLOCK_LIMITS.items() if name not in given]
     args = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]
     for param in (*limits, *params):
         args += ["-p", param]

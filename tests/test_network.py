@@ -17,7 +17,7 @@ from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rosgraph_msgs.msg import Clock
 from rosnode import RosTestNode
-from rosproc import RosProcess, pid_alive, wait_until
+from rosproc import RosProcess, pid_alive, run_to_end, wait_until
 
 from maglev_common import topics
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, MONITORING
@@ -228,3 +228,8 @@ def test_ctrl_c_on_launch_stops_every_node(start) -> None:
 
 def _started_pids(launch: RosProcess) -> list[str]:
     return re.findall(r"process started with pid \[(\d+)\]", launch.output)
+
+
+def test_a_parameter_of_the_wrong_type_is_a_clear_start_up_error() -> None:
+    code, output = run_to_end("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", "duration:=5")
+    assert code == 2 and "duration" in output and "decimal point" in output and "Traceback" not in output, output

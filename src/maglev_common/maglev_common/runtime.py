@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from types import FrameType
 
 import rclpy
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -92,6 +93,9 @@ def run_nodes(
         spin_until_stopped(executor)
     except StartupError as error:
         print(f"[ERROR] {error}", file=sys.stderr)
+        request_stop(2, "start-up failed")
+    except InvalidParameterTypeException as error:  # e.g. -p duration:=5 for a double parameter
+        print(f"[ERROR] {error} (write a double with a decimal point, e.g. 5.0)", file=sys.stderr)
         request_stop(2, "start-up failed")
     finally:
         _install_signal_handlers()  # rclpy may have put back the defaults; a 2nd signal must not kill cleanup

@@ -4,7 +4,10 @@
 every sensor frame with a ``ControlVoltage``. ``pid_container`` hosts many
 such nodes in one process (composition: one executor, N nodes). Its nodes
 share one sensor subscription and answer together with one
-``ControlVoltageBatch`` per frame, which keeps a 52-point lockstep loop fast.
+``ControlVoltageBatch`` per frame, which keeps a 52-point lockstep loop fast;
+the container reads frames and writes answers as CDR bytes with NumPy
+(:mod:`maglev_common.cdr`), since rclpy's typed messages cost more than the
+control law.
 In both forms each control point is a node named after it
 (``/maglev/control/cp07_front_left``) whose gains are ROS parameters that can
 be changed while it runs; a change applies from the next frame.
@@ -24,7 +27,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from maglev_common import topics
-from maglev_common.arrays import doubles, uint16s
+from maglev_common.cdr import Fields, codec
 from maglev_common.counting import CountedPublisher, counts_text
 from maglev_common.qos import CONTROL_LOOP, LATCHED
 from maglev_common.runtime import StartupError, request_stop, run_nodes
@@ -176,9 +179,11 @@ class PidContainer(Node):
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
         self.children: list[PidControllerNode] = []
         self.bank: BankAnswer | None = None
+        self._frame_id = ""  # the vehicle's name, which every frame carries
+        self._writer = None  # answers' CDR template, once every hosted point has answered a frame
         self._batch = CountedPublisher(self.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP))
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
-        self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP)
+        self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP, raw=True)
         self.get_logger().info(f"waiting for the vehicle layout on {topics.LAYOUT}")
 
     @staticmethod
@@ -217,18 +222,31 @@ class PidContainer(Node):
             return
         self.bank = BankAnswer(PIDBank([child.params for child in self.children]),
                                [child.point.id for child in self.children])
+        self._frame_id = layout.header.frame_id
         for row, child in enumerate(self.children):
             child.on_params_changed = lambda params, row=row: self.bank.bank.set_params(row, params)
             self.executor.add_node(child)
         self.get_logger().info(f"hosting {len(self.children)} control points of {layout.vehicle}")
 
-    def _on_frame(self, frame: SensorFrame) -> None:
+    def _on_frame(self, data: bytes) -> None:
         if self.bank is None:
             return
+        frame = codec(SensorFrame).decode(data)
         self.bank.answer(frame)
-        self._batch.publish(ControlVoltageBatch(
-            header=frame.header, step=frame.step, control_point_ids=uint16s(self.bank.answered_ids),
-            voltage=doubles(self.bank.voltage), current_reference=doubles(self.bank.current_reference)))
+        self._batch.publish(self._answer_bytes(frame))
+
+    def _answer_bytes(self, frame: Fields) -> bytes:
+        """The batch answering ``frame``: in place in a template while every hosted point answers."""
+        answer = {"header.stamp.sec": frame["header.stamp.sec"], "header.stamp.nanosec": frame["header.stamp.nanosec"],
+                  "step": frame.step, "voltage": self.bank.voltage, "current_reference": self.bank.current_reference}
+        ids = self.bank.answered_ids
+        if len(ids) != len(self.bank.ids) or frame["header.frame_id"] != self._frame_id:  # some refused, or new
+            return codec(ControlVoltageBatch).encode({**answer, "header.frame_id": frame["header.frame_id"],
+                                                      "control_point_ids": ids})
+        if self._writer is None:
+            self._writer = codec(ControlVoltageBatch).fixed({**answer, "header.frame_id": self._frame_id,
+                                                             "control_point_ids": ids})
+        return self._writer.encode(answer)
 
     def close(self) -> None:
         self.get_logger().info(f"published: {counts_text([self._batch])}")

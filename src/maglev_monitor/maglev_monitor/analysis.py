@@ -50,7 +50,7 @@ from maglev_common import topics
 from .alarm import AlarmEvent, Level
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
-from .messages import ACCELERATIONS, FORCES, feed, layout_of, stamp_ns
+from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
 from .rolling import CDN_SOURCE
 from .sources import ACCELERATIONS as ACCELERATION_TOPIC
 from .sources import Layout, SourceError, bind_accelerations, channels_of, read_accelerations
@@ -170,13 +170,23 @@ class BagAnalyzer:
             kind = ACCELERATIONS if topic == topics.BODY_ACCELERATIONS else FORCES
             if kind == ACCELERATIONS:
                 self.body_kinds = self.body_kinds or tuple(message.body_kinds)
-                self.bodies.add(message.step, stamp_ns(message.header), tuple(message.body_names),
-                                message.vertical, message.lateral)
+                self._add_bodies(message)
             if self.stream is None:
                 self.waiting.append((kind, message))
             else:
                 self._feed(kind, message)
         return True
+
+    def _add_bodies(self, message: Any) -> None:
+        """The body accelerations of every sample of a (batched) message."""
+        samples = samples_in(message)
+        names = tuple(message.body_names)
+        try:
+            vertical, lateral = rows(message.vertical, samples), rows(message.lateral, samples)
+        except SourceError as error:
+            raise InputError(f"{self.bag}: {topics.BODY_ACCELERATIONS}: {error}") from None
+        for k, stamp in enumerate(sample_stamps_ns(message, samples)):
+            self.bodies.add(message.step + k, stamp, names, vertical[k], lateral[k])
 
     def _start(self, message: Any) -> None:
         layout = layout_of(message)

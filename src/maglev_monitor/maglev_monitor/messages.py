@@ -15,7 +15,7 @@ import numpy as np
 
 from maglev_msgs.msg import ControlPoint
 
-from .sources import ControlPointInfo, Layout
+from .sources import ControlPointInfo, Layout, SourceError
 from .stream import StreamMonitor, StreamUpdate
 
 KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
@@ -39,15 +39,44 @@ def float_array(field) -> np.ndarray:
     return np.frombuffer(field, dtype=np.float64) if isinstance(field, array) else np.asarray(field, dtype=np.float64)
 
 
+def samples_in(message) -> int:
+    """How many control periods a vibration message carries (messages from before batching carry one)."""
+    return max(1, int(getattr(message, "sample_count", 0) or 0))
+
+
+def sample_stamps_ns(message, samples: int) -> list[int]:
+    """Each sample's sim time: the header stamp is the first's, the rest follow at ``sample_period``."""
+    first = stamp_ns(message.header)
+    period_ns = float(getattr(message, "sample_period", 0.0) or 0.0) * 1e9
+    return [first + int(round(k * period_ns)) for k in range(samples)]
+
+
+def rows(field, samples: int) -> np.ndarray:
+    """A batched float64[] field as ``[samples, elements]`` rows."""
+    values = float_array(field)
+    if values.size % samples:
+        raise SourceError(f"a batch of {samples} samples carries {values.size} values, not a multiple of it")
+    return values.reshape(samples, -1)
+
+
 def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
     """Hand one ``BodyAccelerations`` (kind ``accelerations``) or ``MagnetForces`` message to ``stream``.
 
+    A batched message is fed sample by sample, each with its own step and stamp.
     Raises :class:`~maglev_monitor.sources.SourceError` when the message does not fit the configuration.
     """
+    samples = samples_in(message)
+    stamps = sample_stamps_ns(message, samples)
+    updates: list[StreamUpdate] = []
     if kind == ACCELERATIONS:
-        return stream.accelerations(message.step, stamp_ns(message.header), message.body_names,
-                                    message.body_kinds, float_array(message.vertical), float_array(message.lateral))
+        vertical, lateral = rows(message.vertical, samples), rows(message.lateral, samples)
+        for k in range(samples):
+            updates += stream.accelerations(message.step + k, stamps[k], message.body_names, message.body_kinds,
+                                            vertical[k], lateral[k])
+        return updates
     if kind == FORCES:
-        return stream.forces(message.step, stamp_ns(message.header), message.control_point_ids,
-                             float_array(message.force))
+        force = rows(message.force, samples)
+        for k in range(samples):
+            updates += stream.forces(message.step + k, stamps[k], message.control_point_ids, force[k])
+        return updates
     raise ValueError(f"unknown message kind {kind!r}")

@@ -1,6 +1,9 @@
-# Magnet force at every control point, one sample per control period.
+# Magnet force at every control point, sample_count consecutive control
+# periods in one message (batched like BodyAccelerations).
 
-std_msgs/Header header       # stamp: simulation time
-uint64 step
+std_msgs/Header header       # stamp: simulation time of the first sample
+uint64 step                  # step of the first sample; sample k is step + k
+uint32 sample_count          # samples in this message (0 in bags from before batching: read as 1)
+float64 sample_period        # s between samples (the control period)
 uint16[] control_point_ids
-float64[] force              # N, attractive force along the gap direction
+float64[] force              # N, attractive force along the gap direction: sample_count rows, row-major

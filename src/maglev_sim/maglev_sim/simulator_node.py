@@ -1,10 +1,14 @@
 """The ``simulator`` node: the vehicle physics on the ROS network.
 
-Per control period it publishes one ``SensorFrame`` (every control point),
-the body accelerations and magnet forces for the monitor, and ``/clock``;
-it publishes the vehicle layout once (latched) and ``/diagnostics`` at 1 Hz.
+Per control period it publishes one ``SensorFrame`` (every control point);
+the body accelerations and magnet forces for the monitor go out in batches
+of ``vibration_batch`` steps, and ``/clock`` at ``clock_rate`` Hz of sim time
+(no maglev node needs ``/clock``: a frame's header carries its sim time). It
+publishes the vehicle layout once (latched) and ``/diagnostics`` at 1 Hz.
 Voltages come back as ``ControlVoltage`` (standalone PID nodes) or
-``ControlVoltageBatch`` (PID containers).
+``ControlVoltageBatch`` (PID containers). The loop's own messages (frames
+out, voltages in) travel as CDR bytes built and read with NumPy
+(:mod:`maglev_common.cdr`): the typed rclpy path costs more than a step.
 
 Modes:
 
@@ -30,8 +34,7 @@ from __future__ import annotations
 
 import math
 import time
-from array import array
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +48,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
 from maglev_common import topics
-from maglev_common.arrays import doubles
+from maglev_common.cdr import codec, stamp_fields
 from maglev_common.counting import CountedPublisher, counts_text, publish_counts
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING, VIBRATION
 from maglev_common.runtime import StartupError, request_stop, run_nodes
@@ -61,6 +64,7 @@ from maglev_msgs.msg import (
     SimulationEvent,
     VehicleLayout,
 )
+from maglev_sim.batching import Batch, SampleBatcher
 from maglev_sim.scenario import Scenario, load_scenario
 from maglev_sim.simulation import SensorFrame as PhysicsFrame
 from maglev_sim.simulation import Simulation
@@ -69,6 +73,9 @@ from maglev_sim.vehicle import body_kind
 MODES = ("lockstep", "realtime")
 KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KIND_GUIDANCE}
 SIDES = {"left": ControlPoint.SIDE_LEFT, "right": ControlPoint.SIDE_RIGHT}
+CALIBRATION_SKIP = 20  # real time: first lockstep steps left out of the capacity estimate (warm-up)
+CAPACITY_MARGIN = 1.3  # lockstep speed (x real time) that leaves the jitter room to keep the rate
+LATE_WARNING = 0.01  # share of late voltages over a second that /diagnostics reports as WARN
 FINAL_DELIVERY_TIMEOUT = 2.0  # s to let subscribers acknowledge the final events and diagnostics
 WATCHDOG_PERIOD = 0.02  # s, how often lockstep waits are checked
 _FRAME_SERIES = ("gap", "gap_rate", "accel", "current", "force", "force_lateral", "body_accel_z", "body_accel_y")
@@ -117,25 +124,26 @@ class ReplyBook:
     def new_step(self) -> None:
         self.answered[:] = False
 
-    def take(self, step: int, current_step: int, pairs: Iterable[tuple[int, float]]) -> None:
+    def take(self, step: int, current_step: int, points: np.ndarray, voltages: np.ndarray) -> None:
         """Record replies to frame ``step``; refuse NaN and unknown ids; count stale ones."""
-        now = time.monotonic()
-        for point, voltage in pairs:
-            if not 0 <= point < self.n:
-                self.counts["rejected_unknown"] += 1
-            elif not math.isfinite(voltage):
-                self.counts["rejected_nan"] += 1
-            else:
-                self.last_answer_wall[point] = now
-                self.reply_step[point] = max(self.reply_step[point], step)
-                if step != current_step:
-                    self.counts["stale"] += 1
-                else:
-                    self.counts["replies"] += 1
-                    self.answered[point] = True
-                if current_step >= step > self.voltage_step[point]:
-                    # the newest answer is the one to hold (a late one counts in real-time mode)
-                    self.voltage[point], self.voltage_step[point] = voltage, step
+        points = np.asarray(points, dtype=np.int64)
+        voltages = np.asarray(voltages, dtype=np.float64)
+        known = (points >= 0) & (points < self.n)
+        finite = known & np.isfinite(voltages)
+        self.counts["rejected_unknown"] += int(np.count_nonzero(~known))
+        self.counts["rejected_nan"] += int(np.count_nonzero(known & ~finite))
+        points, voltages = points[finite], voltages[finite]
+        self.last_answer_wall[points] = time.monotonic()
+        self.reply_step[points] = np.maximum(self.reply_step[points], step)
+        if step != current_step:
+            self.counts["stale"] += len(points)
+        else:
+            self.counts["replies"] += len(points)
+            self.answered[points] = True
+        if current_step >= step:
+            # the newest answer is the one to hold (a late one counts in real-time mode)
+            newer = step > self.voltage_step[points]
+            self.voltage[points[newer]], self.voltage_step[points[newer]] = voltages[newer], step
 
 
 class SimulatorNode(Node):
@@ -148,6 +156,8 @@ class SimulatorNode(Node):
         self.mode = self._choice("mode", MODES)
         self.sim = Simulation(self.scenario.model, self.scenario)
         self.n_steps = int(round(self.scenario.settings.duration / self.sim.control_period))
+        # Real time starts in lockstep: step 0 waits for every controller, the next ones measure the machine.
+        self.calibration_steps = self._positive_int("calibration_steps") if self.mode == "realtime" else 1
         self.standby = make_bank(self.sim.layout, self.scenario.gains)
         self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
         self.faulted = np.zeros(self.sim.n_cp, dtype=bool)
@@ -162,6 +172,9 @@ class SimulatorNode(Node):
         self.step_started_wall = self.started_wall
         self.running_since: float | None = None  # wall time when step 0 completed
         self.frame: PhysicsFrame | None = None
+        self.prepared = False  # real time: the next frame is sampled and waits for its tick
+        self.calibration_started = self.started_wall
+        self.late_window = (0, 0)  # (step, late count) at the previous diagnostics
         self._create_io()
         self.layout_publisher.publish(layout_message(self.scenario, self.sim))
         self.get_logger().info(
@@ -189,6 +202,12 @@ class SimulatorNode(Node):
             description="s (wall) to wait for the first answers of all control points"))
         declare("resend_period", 0.25, ParameterDescriptor(
             description="s (wall) between re-sends of a frame still waiting for answers (lockstep)"))
+        declare("vibration_batch", 10, ParameterDescriptor(
+            description="control steps per body-acceleration and magnet-force message (>= 1)"))
+        declare("clock_rate", 100.0, ParameterDescriptor(
+            description="Hz of sim time at which /clock is published (> 0, at most the control rate)"))
+        declare("calibration_steps", 200, ParameterDescriptor(
+            description="realtime: lockstep steps at the start that measure whether the machine keeps the rate"))
         declare("progress_period", 2.0, ParameterDescriptor(description="s of simulated time between progress logs"))
         declare("wait_for_subscribers", [""], ParameterDescriptor(
             description="'topic:count' entries: hold frame 0 until each topic has that many matched readers "
@@ -225,33 +244,91 @@ class SimulatorNode(Node):
         self.layout_publisher = publisher(VehicleLayout, topics.LAYOUT, LATCHED)
         self.event_publisher = publisher(SimulationEvent, topics.EVENTS, EVENT_LOG)
         self.diagnostics_publisher = publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
-        self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP)
-        self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP)
-        self.ids = array("H", range(self.sim.n_cp))
+        self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP, raw=True)
+        self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP, raw=True)
+        self.ids = np.arange(self.sim.n_cp, dtype=np.uint16)
+        self.vibration = SampleBatcher(self._positive_int("vibration_batch"),
+                                       (len(self.body_names), len(self.body_names), self.sim.n_cp))
+        self.clock_steps = self._clock_steps()
+        self.frame_bytes = b""
+        self.frame_writer = None  # CDR templates, made from the first frame and the first full batch
+        self.vibration_writers = None
+
+    def _positive_int(self, name: str) -> int:
+        value = self.get_parameter(name).value
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise StartupError(f"parameter '{name}' must be an integer >= 1, got {value!r}")
+        return value
+
+    def _clock_steps(self) -> int:
+        """Control steps between /clock messages, from ``clock_rate``."""
+        rate = self.get_parameter("clock_rate").value
+        control_rate = 1.0 / self.sim.control_period
+        if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 < rate <= control_rate * (1 + 1e-9):
+            raise StartupError(f"parameter 'clock_rate' must be > 0 and at most the control rate "
+                               f"{control_rate:g} Hz, got {rate!r}")
+        return max(1, round(control_rate / rate))
 
     # ------------------------------------------------------------ publishing
     def _publish_frame(self) -> None:
-        """Sample step k, publish it (sensors, vibration, clock), start waiting."""
+        """Sample step k and publish it at once."""
+        self._sample_frame()
+        self._send_frame()
+
+    def _sample_frame(self) -> None:
+        """Sample step k and encode its frame; the answers to it start from nothing."""
         frame = self.sim.sample()
         self.frame = frame
         self.book.new_step()
+        self.frame_bytes = self._frame_bytes(frame)
+
+    def _send_frame(self) -> None:
+        """Publish the sampled frame (sensors; vibration and clock when due), start waiting."""
+        frame = self.frame
         self.step_started_wall = time.monotonic()
         self.last_send_wall = self.step_started_wall
-        self._send(frame)
+        self.frame_publisher.publish(self.frame_bytes)
+        batch = self.vibration.add(frame.step, frame.time, frame.body_accel_z, frame.body_accel_y, frame.force)
+        if batch is not None:
+            self._publish_vibration(batch)
+        if frame.step % self.clock_steps == 0:
+            self.clock_publisher.publish(Clock(clock=stamp(frame.time)))
 
-    def _send(self, frame: PhysicsFrame) -> None:
-        header = Header(stamp=stamp(frame.time), frame_id=self.scenario.model.name)
+    def _frame_bytes(self, frame: PhysicsFrame) -> bytes:
         speed = self.scenario.settings.speed
-        self.frame_publisher.publish(SensorFrame(
-            header=header, step=frame.step, position=speed * frame.time, speed=speed,
-            control_point_ids=self.ids, gap=doubles(frame.gap), gap_rate=doubles(frame.gap_rate),
-            acceleration=doubles(frame.accel), current=doubles(frame.current)))
-        self.body_publisher.publish(BodyAccelerations(
-            header=header, step=frame.step, body_names=self.body_names, body_kinds=self.body_kinds,
-            vertical=doubles(frame.body_accel_z), lateral=doubles(frame.body_accel_y)))
-        self.force_publisher.publish(MagnetForces(
-            header=header, step=frame.step, control_point_ids=self.ids, force=doubles(frame.force)))
-        self.clock_publisher.publish(Clock(clock=header.stamp))
+        numbers = {**stamp_fields(round(frame.time * 1e9)), "step": frame.step, "position": speed * frame.time,
+                   "gap": frame.gap, "gap_rate": frame.gap_rate, "acceleration": frame.accel,
+                   "current": frame.current}
+        if self.frame_writer is None:
+            self.frame_writer = codec(SensorFrame).fixed({
+                **numbers, "header.frame_id": self.scenario.model.name, "speed": speed,
+                "control_point_ids": self.ids})
+        return self.frame_writer.encode(numbers)
+
+    def _publish_vibration(self, batch: Batch) -> None:
+        vertical, lateral, force = batch.series
+        numbers = {**stamp_fields(round(batch.first_time * 1e9)), "step": batch.first_step,
+                   "sample_count": batch.count}
+        bodies = {**numbers, "vertical": vertical.ravel(), "lateral": lateral.ravel()}
+        forces = {**numbers, "force": force.ravel()}
+        constant = {"header.frame_id": self.scenario.model.name, "sample_period": self.sim.control_period}
+        body_layout = {**constant, "body_names": self.body_names, "body_kinds": self.body_kinds}
+        force_layout = {**constant, "control_point_ids": self.ids}
+        if batch.count != self.vibration.size:  # the last, partial batch of a run
+            self.body_publisher.publish(codec(BodyAccelerations).encode({**body_layout, **bodies}))
+            self.force_publisher.publish(codec(MagnetForces).encode({**force_layout, **forces}))
+            return
+        if self.vibration_writers is None:
+            self.vibration_writers = (codec(BodyAccelerations).fixed({**body_layout, **bodies}),
+                                      codec(MagnetForces).fixed({**force_layout, **forces}))
+        self.body_publisher.publish(self.vibration_writers[0].encode(bodies))
+        self.force_publisher.publish(self.vibration_writers[1].encode(forces))
+
+    def _flush_vibration(self) -> None:
+        """Send the steps of a partial batch (the run ends or is interrupted)."""
+        batch = self.vibration.flush()
+        if batch is not None:
+            self._publish_vibration(batch)
 
     def _event(self, kind: int, text: str, control_point: int = -1) -> None:
         self.event_publisher.publish(SimulationEvent(
@@ -259,16 +336,21 @@ class SimulatorNode(Node):
             kind=kind, step=self.sim.step, control_point_id=control_point, text=text))
 
     # ------------------------------------------------------------ replies
-    def _on_voltage(self, message: ControlVoltage) -> None:
-        self._take(message.step, [(message.control_point_id, message.voltage)])
+    def _on_voltage(self, data: bytes) -> None:
+        message = codec(ControlVoltage).decode(data)
+        self._take(message.step, np.array([message.control_point_id]), np.array([message.voltage]))
 
-    def _on_batch(self, message: ControlVoltageBatch) -> None:
-        self._take(message.step, zip(message.control_point_ids, message.voltage, strict=True))
+    def _on_batch(self, data: bytes) -> None:
+        message = codec(ControlVoltageBatch).decode(data)
+        if len(message.control_point_ids) != len(message.voltage):
+            self.book.counts["rejected_unknown"] += len(message.control_point_ids)
+            return
+        self._take(message.step, message.control_point_ids, message.voltage)
 
-    def _take(self, step: int, pairs: Iterable[tuple[int, float]]) -> None:
+    def _take(self, step: int, points: np.ndarray, voltages: np.ndarray) -> None:
         if self.finished:
             return
-        self.book.take(step, self.sim.step, pairs)
+        self.book.take(step, self.sim.step, points, voltages)
         # Any answer to a frame sent since the fault counts: a restarted node is usually a
         # step behind while the others keep the run going without it.
         rejoined = np.flatnonzero(self.faulted & (self.book.reply_step >= self.fault_step))
@@ -277,38 +359,74 @@ class SimulatorNode(Node):
             text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
             self.get_logger().info(text)
             self._event(SimulationEvent.CONTROLLER_REJOINED, text, int(point))
-        if self._lockstep_now() and bool(np.all(self.book.answered | self.faulted)):
+        if not bool(np.all(self.book.answered | self.faulted)):
+            return
+        if self._lockstep_now():
             self._step()
+        elif not self.prepared:
+            self._prepare_next()
 
     def _lockstep_now(self) -> bool:
-        """Whether this step waits for answers (always in lockstep; step 0 in real time)."""
-        return self.mode == "lockstep" or self.sim.step == 0
+        """Whether this step waits for answers (always in lockstep; the calibration steps in real time)."""
+        return self.mode == "lockstep" or self.sim.step < self.calibration_steps
 
     # ------------------------------------------------------------ stepping
     def _step(self) -> None:
-        """Integrate one control period with the answered (or standby) voltages."""
+        """Integrate one control period, then send the next frame (unless the run ended)."""
+        if self._integrate():
+            self._publish_frame()
+
+    def _integrate(self) -> bool:
+        """Integrate one control period with the answered (or standby) voltages; False once the run ended."""
         frame = self.frame
         standby = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
         voltages = np.where(self.faulted, standby, self.book.voltage)
         if self.recording:
             self.history.append((frame, voltages.copy()))
         events = self.sim.advance(voltages)
-        if self.sim.step == 1:
-            self.running_since = time.monotonic()
-            if self.mode == "realtime":
-                self.create_timer(self.sim.control_period, self._realtime_tick)
+        self._mark_progress()
         if events:
             for event in events:
                 self.get_logger().error(f"{event}: run ended")
                 self._event(SimulationEvent.CONTACT, str(event), event.control_point)
             self._finish("ended by " + events[0].kind)
-        elif self.sim.step >= self.n_steps:
+            return False
+        if self.sim.step >= self.n_steps:
             self._finish("duration reached")
-        else:
-            if self.sim.step % self.progress_steps == 0:
-                self.get_logger().info(f"t = {self.sim.time:.1f} s of {self.n_steps * self.sim.control_period:g} s, "
-                                       f"real-time factor {self.real_time_factor():.2f}")
-            self._publish_frame()
+            return False
+        if self.sim.step % self.progress_steps == 0:
+            self.get_logger().info(f"t = {self.sim.time:.1f} s of {self.n_steps * self.sim.control_period:g} s, "
+                                   f"real-time factor {self.real_time_factor():.2f}")
+        return True
+
+    def _mark_progress(self) -> None:
+        """Wall-clock marks of the start-up: the run's start, and the end of real-time calibration."""
+        step, now = self.sim.step, time.monotonic()
+        if step == 1:
+            self.running_since = now
+        if self.mode != "realtime":
+            return
+        if step == CALIBRATION_SKIP:
+            self.calibration_started = now
+        if step == self.calibration_steps:
+            if step > CALIBRATION_SKIP:
+                self._report_capacity(now)
+            self.create_timer(self.sim.control_period, self._realtime_tick)
+
+    def _report_capacity(self, now: float) -> None:
+        """Say in one line whether the lockstep speed of this network leaves room for the real-time rate."""
+        measured = self.calibration_steps - CALIBRATION_SKIP
+        step_s = (now - self.calibration_started) / measured
+        factor = self.sim.control_period / step_s
+        rate = 1.0 / self.sim.control_period
+        verdict = ("this machine can keep the rate" if factor >= CAPACITY_MARGIN else
+                   "this machine may not keep the rate: expect some late voltages" if factor >= 1.0 else
+                   "this machine cannot keep the rate: expect many late voltages (run in lockstep, or with "
+                   "fewer processes per core)")
+        log = self.get_logger().info if factor >= CAPACITY_MARGIN else self.get_logger().warning
+        log(f"real-time capacity: a lockstep step of this network takes {step_s * 1e3:.2f} ms of the "
+            f"{self.sim.control_period * 1e3:g} ms period at {rate:g} Hz ({factor:.2f}x real time over "
+            f"{measured} steps): {verdict}")
 
     def _lockstep_watchdog(self) -> None:
         """Re-send a frame still waiting; fault control points that stay silent."""
@@ -325,7 +443,7 @@ class SimulatorNode(Node):
             self._step()
         elif now - self.last_send_wall >= float(self.get_parameter("resend_period").value):
             self.last_send_wall = now
-            self._send(self.frame)
+            self.frame_publisher.publish(self.frame_bytes)
 
     def _awaited_readers(self) -> dict[CountedPublisher, int]:
         """The ``wait_for_subscribers`` entries as publisher -> matched readers required."""
@@ -350,8 +468,12 @@ class SimulatorNode(Node):
             self._publish_frame()
 
     def _realtime_tick(self) -> None:
-        """Wall-clock paced step: hold the last voltage of points that are late."""
+        """Wall-clock paced step: send the frame prepared when the answers came, or hold the late voltages."""
         if self.finished:
+            return
+        if self.prepared:
+            self.prepared = False
+            self._send_frame()
             return
         late = ~(self.book.answered | self.faulted)
         self.book.counts["late"] += int(late.sum())
@@ -359,6 +481,16 @@ class SimulatorNode(Node):
             self.get_parameter("controller_timeout").value))
         self._fault(np.flatnonzero(silent), float(self.get_parameter("controller_timeout").value))
         self._step()
+
+    def _prepare_next(self) -> None:
+        """Real time, every answer in before the period ends: integrate now and hold the next frame for the tick.
+
+        The integration then costs no time between the tick and the frame, which is
+        the controllers' deadline; the physics is the same as in lockstep.
+        """
+        if self._integrate():
+            self._sample_frame()
+            self.prepared = True
 
     def _fault(self, points: np.ndarray, waited: float) -> None:
         for point in points:
@@ -380,6 +512,7 @@ class SimulatorNode(Node):
 
     def _finish(self, reason: str) -> None:
         self.finished = True
+        self._flush_vibration()
         wall = time.monotonic() - self.started_wall
         late = self.book.counts["late"] / max(self.sim.step * self.sim.n_cp, 1)
         text = (f"{reason}: {self.sim.step} steps, {self.sim.time:.3f} s simulated in {wall:.2f} s wall "
@@ -394,6 +527,7 @@ class SimulatorNode(Node):
         if self.frame is None:
             return  # not started: frame 0 waits for its readers, and so do the reports
         faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]
+        late_share = self._late_share_since_last_report()
         level, message = DiagnosticStatus.OK, "running"
         if self.sim.events:
             level, message = DiagnosticStatus.ERROR, str(self.sim.events[0])
@@ -401,8 +535,13 @@ class SimulatorNode(Node):
             level, message = DiagnosticStatus.ERROR, "control points on standby: " + ", ".join(faulted)
         elif self.book.counts["rejected_nan"] or self.book.counts["rejected_unknown"]:
             level, message = DiagnosticStatus.WARN, "rejected voltage messages"
+        elif late_share > LATE_WARNING:
+            level, message = DiagnosticStatus.WARN, (
+                f"{late_share:.1%} of voltages late over the last second at {1.0 / self.sim.control_period:g} Hz "
+                f"(real-time factor {self.real_time_factor():.2f}): this machine does not keep the rate")
         values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
                   "real_time_factor": f"{self.real_time_factor():.4f}", "faulted": ",".join(faulted),
+                  "control_rate_hz": f"{1.0 / self.sim.control_period:g}", "late_last_second": f"{late_share:.4f}",
                   **self.book.counts,
                   **{f"published {topic}": count for topic, count in publish_counts(self.counted).items()}}
         self.diagnostics_publisher.publish(DiagnosticArray(
@@ -411,8 +550,17 @@ class SimulatorNode(Node):
                                      hardware_id=self.scenario.model.name,
                                      values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
 
+    def _late_share_since_last_report(self) -> float:
+        """Late voltages per voltage due since the previous diagnostics (about a second)."""
+        steps, late = self.sim.step, self.book.counts["late"]
+        previous_steps, previous_late = self.late_window
+        self.late_window = (steps, late)
+        due = (steps - previous_steps) * self.sim.n_cp
+        return (late - previous_late) / due if due > 0 else 0.0
+
     def close(self) -> None:
         """Deliver the final reports, write the recorded series if asked (on any ending)."""
+        self._flush_vibration()
         self.get_logger().info(f"published: {counts_text(self.counted)}")
         for publisher in (self.event_publisher, self.diagnostics_publisher):
             publisher.wait_for_all_acked(Duration(seconds=FINAL_DELIVERY_TIMEOUT))
