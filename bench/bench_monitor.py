@@ -83,7 +83,7 @@ def bench_update(hops: int = 20) -> dict:
 
 
 class Listener:
-    """Arrival wall times of body accelerations (per step), CDN status and alarms (per window end)."""
+    """Arrival wall times of body accelerations (per step, batches unpacked), CDN status and alarms (per window end)."""
 
     def __init__(self) -> None:
         from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -108,7 +108,11 @@ class Listener:
         return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
 
     def _on_body(self, message) -> None:
-        self.steps.setdefault(self._ns(message.header), time.monotonic())
+        from maglev_monitor.messages import sample_stamps_ns, samples_in
+
+        arrived = time.monotonic()
+        for stamp in sample_stamps_ns(message, samples_in(message)):  # a batch brings several steps
+            self.steps.setdefault(stamp, arrived)
 
     def _on_status(self, message) -> None:
         self.status[self._ns(message.header)] = time.monotonic()

@@ -52,6 +52,7 @@ DURATION = 3.0  # s simulated: 9 monitor updates with the windows below
 WINDOW, HOP = 1.0, 0.25  # s, monitor timing short enough for several updates in DURATION
 RESEND_PERIOD = 0.25  # s, the simulator's default re-send period of a frame still waiting
 DIAGNOSTICS_PERIOD = 1.0  # s, the simulator's /diagnostics timer
+CLOCK_STEPS = 10  # control steps between /clock messages (the simulator's default clock_rate, 100 Hz)
 MATCH_MARGIN = 0.1  # s from the recorder's "Subscribed" line until its reader has matched (same host)
 # One container: a second writer joining a topic the recorder already reads can take
 # seconds to match here, and its answers of that time would be missing from the bag.
@@ -145,13 +146,18 @@ def run_recorded(bag: Path, steps: int) -> bool:
     last, end = steps - 1, final_stamp_ns(steps)
     try:
         clock = tails[topics.CLOCK][-1].clock
-        return (all(tails[t][-1].step == last for t in FRAME_TOPICS)
-                and clock.sec * 10**9 + clock.nanosec == last * 1_000_000
+        return (all(last_step_of(tails[t][-1]) == last for t in FRAME_TOPICS)
+                and clock.sec * 10**9 + clock.nanosec == last // CLOCK_STEPS * CLOCK_STEPS * 1_000_000
                 and all(m.step == last for m in tails[topics.VOLTAGE_BATCH][-CONTAINERS:])
                 and tails[topics.EVENTS][-1].kind == SimulationEvent.RUN_FINISHED
                 and all(stamp_ns(tails[t][-1].header) == end for t in (topics.DN, topics.CDN_STATUS)))
     except (KeyError, IndexError):
         return False
+
+
+def last_step_of(message) -> int:
+    """The last step a frame or a (batched) vibration message carries."""
+    return message.step + max(1, getattr(message, "sample_count", 1)) - 1
 
 
 def stamp_ns(header) -> int:
@@ -240,7 +246,7 @@ def test_bag_holds_every_message_of_the_run_and_info_lists_it(live_run: LiveRun)
         assert 0 <= missing <= live_run.allowance.get(topic, 0), (topic, count, in_bag[topic], live_run.allowance)
     frames = decoded(live_run.bag, FRAME_TOPICS)
     for topic, messages in frames.items():
-        steps = [m.step for m in messages]
+        steps = [step for m in messages for step in range(m.step, last_step_of(m) + 1)]
         assert steps == sorted(steps) and set(steps) == set(range(live_run.steps)), topic
 
     code, info = run_to_end("ros2", "bag", "info", str(live_run.bag))
@@ -297,7 +303,8 @@ def test_decoded_values_equal_the_simulators_record(live_run: LiveRun) -> None:
         for connection, _t, raw in reader.messages(connections=wanted):
             message = typestore.deserialize_cdr(raw, connection.msgtype)
             if connection.topic == topics.BODY_ACCELERATIONS:
-                assert np.array_equal(message.vertical, series["body_accel_z"][message.step]), message.step
+                rows = series["body_accel_z"][message.step:last_step_of(message) + 1]
+                assert np.array_equal(message.vertical, rows.ravel()), message.step
             else:
                 assert np.array_equal(message.voltage, series["voltage"][message.step, message.control_point_ids])
 

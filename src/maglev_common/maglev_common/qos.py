@@ -43,7 +43,7 @@ MONITORING = QoSProfile(
 
 # The simulator's vibration streams (body accelerations, magnet forces), which
 # the monitor and recorders need from step 0: reliable, and TRANSIENT_LOCAL
-# with 1 s of history at 1 kHz.  A writer can see a reader matched (and the
+# with 1000 messages of history (10 s at the default 10 steps per message).  A writer can see a reader matched (and the
 # simulator start) while the reader has not yet matched the writer; a volatile
 # reader then silently misses the first samples.  A transient-local reader
 # receives them from the writer's history once its side of the match is done.
