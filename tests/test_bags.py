@@ -2,14 +2,17 @@
 
 from __future__ import annotations
 
+import os
 import re
 import signal
+import sys
 import time
 from pathlib import Path
 
 import pytest
 from bagtools import info_counts as counts
 from bagtools import recoverable
+from pace import scaled
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rosnode import RosTestNode
@@ -117,6 +120,9 @@ def test_fast_play_into_a_slow_subscriber_loses_nothing(start, tmp_path: Path) -
 
     8000 messages outrun a 0.2 ms-per-message reader's DDS history: a keep-last
     writer (depth 1000) would overwrite about a third of them unacknowledged.
+    The player's exit is the synchronisation: it exits 0 only once every
+    message is acknowledged, however long the machine takes; the waits'
+    timeouts only catch a hang (they extend while output or messages arrive).
     """
     count = 8000
     bag = make_bag(tmp_path / "bag", [1e-4 * i for i in range(count)])
@@ -131,11 +137,81 @@ def test_fast_play_into_a_slow_subscriber_loses_nothing(start, tmp_path: Path) -
         ros.node.create_subscription(String, "/chatter", slow, QoSProfile(
             history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
         player = start("ros2", "bag", "play", str(bag), "--fast", "--wait-for-subscribers")
-        assert player.wait(timeout=120) == 0, player.output
-        wait_until(lambda: len(received) >= count, timeout=30, message=lambda: f"{len(received)} of {count} messages")
+        assert player.wait(timeout=300) == 0, player.output
+        assert "ERROR" not in player.output, player.output
+        # Acknowledged means in the subscription's DDS history; the callback may still be taking them.
+        wait_until(lambda: len(received) >= count, timeout=30, progress=lambda: len(received),
+                   message=lambda: f"{len(received)} of {count} messages")
         assert received == [f"hello {i}" for i in range(count)]
     finally:
         ros.close()
+
+
+# A reliable keep-all subscriber that freezes its whole process (DDS threads included) on its first
+# message: from then on it acknowledges nothing, but stays matched until DDS's lease (20 s) drops it.
+STUCK_SUBSCRIBER = """
+import os, signal, rclpy
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+frozen = []
+def freeze(message):
+    if not frozen:
+        frozen.append(message.data)
+        print(f"received {message.data}; stopping", flush=True)
+        os.kill(os.getpid(), signal.SIGSTOP)
+rclpy.init()
+node = Node("stuck_subscriber")
+node.create_subscription(String, "/chatter", freeze,
+                         QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE))
+print("subscribed", flush=True)
+rclpy.spin(node)
+"""
+
+
+def play_into_a_stuck_subscriber(start, bag: Path, *options: str) -> tuple[int, str]:
+    """``ros2 bag play`` (exit status, output) with a subscriber that stops acknowledging at its first message."""
+    subscriber = start(sys.executable, "-c", STUCK_SUBSCRIBER)
+    try:
+        subscriber.wait_for_line("subscribed")
+        player = start("ros2", "bag", "play", str(bag), "--wait-for-subscribers", *options)
+        subscriber.wait_for_line("stopping")
+        return player.wait(timeout=60), player.output
+    finally:
+        os.kill(subscriber.pid, signal.SIGCONT)  # so that the teardown's SIGINT can end it
+
+
+def test_a_subscriber_that_stops_acknowledging_fails_the_playback(start, tmp_path: Path) -> None:
+    """The player stops, says what is at stake and exits 1 instead of dropping the rest silently.
+
+    Exit status 1 also shows it gave up on its own, well before DDS's lease
+    would have dropped the frozen subscriber (after which everything would
+    count as acknowledged and the player would exit 0).
+    """
+    bag = make_bag(tmp_path / "bag", [1e-5 * i for i in range(20000)])
+    code, output = play_into_a_stuck_subscriber(start, bag, "--fast", "--wait-for-all-acked", "1000")
+    assert code == 1, output
+    error = re.search(r"ERROR.*'/chatter': up to (\d+) messages not acknowledged after 1000 ms without any "
+                      r"acknowledgement, playback stopped after (\d+) messages; .*--wait-for-all-acked", output)
+    assert error and 0 < int(error.group(1)) <= int(error.group(2)) < 20000, output
+    assert "Playback finished" not in output, output
+
+
+@pytest.mark.parametrize(("timeout_ms", "why"), [
+    ("1000", "at the end of playback, after 1000 ms without any acknowledgement"),
+    ("-1", "at the end of playback (--wait-for-all-acked -1 does not wait for them)"),
+])
+def test_messages_unacknowledged_at_the_end_fail_the_playback(start, tmp_path: Path, timeout_ms, why) -> None:
+    """Fewer messages than a window: all 50 are at stake when the subscriber freezes, with or without a wait.
+
+    The bag holds the last 49 back long enough for the frozen subscriber's
+    first message to have stopped it: then none of them can be acknowledged.
+    """
+    bag = make_bag(tmp_path / "bag", [0.0] + [scaled(1.0)] * 49)
+    code, output = play_into_a_stuck_subscriber(start, bag, "--wait-for-all-acked", timeout_ms)
+    assert code == 1, output
+    assert "Playback finished: 50 messages published" in output, output
+    assert re.search(rf"ERROR.*'/chatter': up to 50 messages not acknowledged {re.escape(why)}", output), output
 
 
 def test_player_stops_after_the_last_message(tmp_path: Path) -> None:

@@ -22,13 +22,14 @@ from rosproc import RosProcess, pid_alive, run_to_end, wait_until
 from maglev_common import topics
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, MONITORING
 from maglev_control.gains import make_controllers
-from maglev_msgs.msg import ControlVoltageBatch, SensorFrame, SimulationEvent
+from maglev_msgs.msg import ControlVoltage, ControlVoltageBatch, SensorFrame, SimulationEvent
 from maglev_sim.runner import run
 from maglev_sim.scenario import load_scenario
 from maglev_sim.simulation import Simulation
 
 pytestmark = pytest.mark.system
 
+CALIBRATION = 60  # real-time steps the simulator runs in lockstep to measure its capacity
 COMPARED = ("gap", "current", "accel", "voltage", "body_accel_z", "body_accel_y")
 
 
@@ -233,3 +234,49 @@ def _started_pids(launch: RosProcess) -> list[str]:
 def test_a_parameter_of_the_wrong_type_is_a_clear_start_up_error() -> None:
     code, output = run_to_end("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", "duration:=5")
     assert code == 2 and "duration" in output and "decimal point" in output and "Traceback" not in output, output
+
+
+def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(start, ros: RosTestNode) -> None:
+    """One control point answers each frame only when the next one comes: 1 voltage in 20 is late, always.
+
+    Its answer then always misses its period (the simulator holds the one before: a step of delay,
+    which the loop tolerates), whatever the machine's speed, so /diagnostics must warn with the rate.
+    """
+    scenario = load_scenario(LS20)
+    layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
+    late_point = layout[-1]
+    controller = make_controllers(layout, scenario.gains)[late_point.id]
+    tardy = RosTestNode("tardy_controller")
+    voltages = tardy.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
+    held: list[ControlVoltage] = []
+
+    def respond(frame: SensorFrame) -> None:
+        if held and held[-1].step == frame.step:
+            return  # a re-sent frame
+        values = (frame.gap, frame.gap_rate, frame.acceleration, frame.current)
+        answer = ControlVoltage(header=frame.header, control_point_id=late_point.id, step=frame.step,
+                                voltage=controller.update(*(float(v[late_point.id]) for v in values)))
+        if frame.step <= CALIBRATION:  # the simulator's lockstep start waits for every answer
+            voltages.publish(answer)
+        elif held:
+            voltages.publish(held[-1])
+        held.append(answer)
+
+    tardy.node.create_subscription(SensorFrame, topics.SENSORS, respond, CONTROL_LOOP)
+    diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+    try:
+        simulator = start(*simulator_command(LS20, 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}"))
+        others = ",".join(p.name for p in layout if p.id != late_point.id)
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+        line = simulator.wait_for_line(r"real-time capacity: .*")
+        assert re.search(rf"takes [\d.]+ ms of the 1 ms period at 1000 Hz \([\d.]+x real time over "
+                         rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
+                         line.string), line.string
+        warning = diagnostics.wait_for(lambda d: any(
+            s.level == s.WARN and "of voltages late over the last second at 1000 Hz" in s.message
+            for s in d.status), timeout=30)
+        values = {kv.key: kv.value for kv in warning.status[0].values}
+        assert float(values["late_last_second"]) >= 0.05 - 1e-3 and values["control_rate_hz"] == "1000"
+        assert simulator.stop(signal.SIGINT) == 0
+    finally:
+        tardy.close()

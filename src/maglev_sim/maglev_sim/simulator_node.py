@@ -75,6 +75,7 @@ KINDS = {"levitation": ControlPoint.KIND_LEVITATION, "guidance": ControlPoint.KI
 SIDES = {"left": ControlPoint.SIDE_LEFT, "right": ControlPoint.SIDE_RIGHT}
 CALIBRATION_SKIP = 20  # real time: first lockstep steps left out of the capacity estimate (warm-up)
 CAPACITY_MARGIN = 1.3  # lockstep speed (x real time) that leaves the jitter room to keep the rate
+DIAGNOSTICS_PERIOD = 1.0  # s (wall) between /diagnostics reports
 LATE_WARNING = 0.01  # share of late voltages over a second that /diagnostics reports as WARN
 FINAL_DELIVERY_TIMEOUT = 2.0  # s to let subscribers acknowledge the final events and diagnostics
 WATCHDOG_PERIOD = 0.02  # s, how often lockstep waits are checked
@@ -175,6 +176,7 @@ class SimulatorNode(Node):
         self.prepared = False  # real time: the next frame is sampled and waits for its tick
         self.calibration_started = self.started_wall
         self.late_window = (0, 0)  # (step, late count) at the previous diagnostics
+        self.diagnostics_wall = self.started_wall
         self._create_io()
         self.layout_publisher.publish(layout_message(self.scenario, self.sim))
         self.get_logger().info(
@@ -188,7 +190,7 @@ class SimulatorNode(Node):
             self._publish_frame()
         # Step 0 is always lockstep: a run starts once every controller has answered.
         self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
-        self.create_timer(1.0, self._publish_diagnostics)
+        self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_due)
 
     # ------------------------------------------------------------ set-up
     def _declare_parameters(self) -> None:
@@ -481,6 +483,8 @@ class SimulatorNode(Node):
             self.get_parameter("controller_timeout").value))
         self._fault(np.flatnonzero(silent), float(self.get_parameter("controller_timeout").value))
         self._step()
+        if time.monotonic() - self.diagnostics_wall >= DIAGNOSTICS_PERIOD:  # late: say so even if timers lag
+            self._publish_diagnostics()
 
     def _prepare_next(self) -> None:
         """Real time, every answer in before the period ends: integrate now and hold the next frame for the tick.
@@ -523,7 +527,13 @@ class SimulatorNode(Node):
         request_stop(0, reason)
 
     # ------------------------------------------------------------ health
+    def _diagnostics_due(self) -> None:
+        """The 1 Hz report, unless the real-time loop sent one lately (a busy loop can delay this timer)."""
+        if time.monotonic() - self.diagnostics_wall >= DIAGNOSTICS_PERIOD / 2:
+            self._publish_diagnostics()
+
     def _publish_diagnostics(self) -> None:
+        self.diagnostics_wall = time.monotonic()
         if self.frame is None:
             return  # not started: frame 0 waits for its readers, and so do the reports
         faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]

@@ -39,6 +39,14 @@ def _non_negative_int(text: str) -> int:
     return value
 
 
+def _acked_timeout(text: str) -> int:
+    """rosbag2's TIMEOUT: ms, or 0 (forever) or -1 (do not wait); caught here rather than by the node."""
+    value = int(text)
+    if value < -1:
+        raise argparse.ArgumentTypeError(f"must be >= -1 ms, got {text}")
+    return value
+
+
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
     parser = verbs.add_parser("bag", help="Various rosbag related sub-commands")
     commands = parser.add_subparsers(title="Commands", dest="bag_verb",
@@ -94,9 +102,12 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
                       help="list of topics to be remapped: in the form 'old_topic1:=new_topic1 ...'")
     play.add_argument("--wait-for-subscribers", action="store_true",
                       help="Hold playback until every replayed topic has a subscriber, so none misses the start")
-    play.add_argument("--wait-for-all-acked", type=int, default=10_000, metavar="TIMEOUT",
-                      help="Before exiting, wait up to TIMEOUT ms until every reliable subscriber has acknowledged "
-                           "every message (0: as long as it takes, -1: do not wait; default 10000)")
+    play.add_argument("--wait-for-all-acked", type=_acked_timeout, default=10_000, metavar="TIMEOUT",
+                      help="How long to wait for acknowledgements, in ms WITHOUT any: playback waits for the "
+                           "reliable subscribers every 100 messages and at the end, as long as they keep "
+                           "acknowledging; after TIMEOUT ms without any, the player reports the messages at stake "
+                           "and exits 1 (default 10000: 10 s without any acknowledgement; 0: wait as long as it "
+                           "takes; -1: do not wait at the end, only check)")
     play.set_defaults(handler=bag_play)
 
 
