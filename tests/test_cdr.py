@@ -112,3 +112,17 @@ def test_fixed_writer_rewrites_the_numbers_in_place(n: int, frame_id: str) -> No
         writer.encode({"gap": np.zeros(n + 1)})
     with pytest.raises(ValueError, match="a string changed"):
         writer.encode({"header.frame_id": frame_id + "x"})
+
+
+def test_decoding_messages_of_a_known_layout_reads_each_one() -> None:
+    """The remembered offsets serve the next message of the same shape, never a different one."""
+    flat = codec(SensorFrame)
+    first, second = examples(52, "hs77")[0], examples(52, "hs77")[0]
+    other_name = examples(52, "ls20")[0]
+    other_name.header = first.header
+    for message in (first, second, other_name, first):
+        decoded = flat.decode(serialize_message(message))
+        assert decoded["header.frame_id"] == message.header.frame_id
+        assert decoded.step == message.step and decoded.position == message.position
+        assert np.array_equal(decoded.gap, np.asarray(message.gap))
+        assert np.array_equal(decoded.control_point_ids, np.asarray(message.control_point_ids))

@@ -36,6 +36,7 @@ _PRIMITIVES = {  # ROS field type -> NumPy dtype
     "uint16": "<u2", "int16": "<i2", "uint32": "<u4", "int32": "<i4",
     "uint64": "<u8", "int64": "<i8", "float": "<f4", "double": "<f8",
 }
+MAX_LAYOUTS = 8  # message shapes a codec remembers
 _STRUCT = {"<u1": "B", "<i1": "b", "<u2": "H", "<i2": "h", "<u4": "I", "<i4": "i", "<u8": "Q", "<i8": "q",
            "<f4": "f", "<f8": "d"}
 
@@ -82,9 +83,28 @@ class FlatCodec:
     def __init__(self, message_type: type) -> None:
         self.message_type = message_type
         self.leaves = _flatten(message_type)
+        self._layouts: dict[int, _Layout] = {}  # by message length: offsets of a message decoded before
 
     def decode(self, data: bytes) -> Fields:
-        """The fields of ``data``; number sequences are read-only NumPy views of it."""
+        """The fields of ``data``; number sequences are read-only NumPy views of it.
+
+        A run's messages of one type share their layout (same strings, same
+        sequence lengths): the offsets found for the last one are tried first,
+        checked by reading every length field in one ``struct`` call.
+        """
+        layout = self._layouts.get(len(data))
+        if layout is not None:
+            decoded = layout.read(data)
+            if decoded is not None:
+                return decoded
+        values = self._walk(data)
+        self._layouts[len(data)] = _Layout(self, data, values)
+        if len(self._layouts) > MAX_LAYOUTS:
+            self._layouts.pop(next(iter(self._layouts)))
+        return values
+
+    def _walk(self, data: bytes) -> Fields:
+        """Decode field by field (the general path)."""
         if data[:2] != ENCAPSULATION[:2]:
             raise CdrError(f"{self.message_type.__name__}: not little-endian CDR (header {data[:4]!r})")
         values = Fields()
@@ -106,6 +126,53 @@ class FlatCodec:
         for name, kind in self.leaves:
             _write(out, values[name], kind)
         return bytes(out)
+
+
+class _Layout:
+    """Where each leaf of one decoded message sits, to read the next one of the same shape at once."""
+
+    def __init__(self, codec: FlatCodec, data: bytes, values: Fields) -> None:
+        checks, scalars, self._strings, self._arrays = [], [], [], []
+        offset = 4
+        for name, kind in codec.leaves:
+            start = offset
+            _, offset = _read(data, offset, kind)
+            if kind in _STRUCT:
+                scalars.append((name, _aligned(start, np.dtype(kind).itemsize), _STRUCT[kind]))
+            elif kind in ("string", "string[]"):  # the same bytes, so the same text
+                checks.append(_aligned(start, 4))
+                self._strings.append((name, _aligned(start, 4), offset, data[_aligned(start, 4):offset]))
+            else:
+                checks.append(_aligned(start, 4))
+                count = len(values[name])
+                first = offset - count * np.dtype(kind[:-2]).itemsize
+                self._arrays.append((name, kind[:-2], count, first))
+        self._texts = {name: values[name] for name, *_ in self._strings}
+        self._scalar_names = [name for name, _, _ in sorted(scalars, key=lambda field: field[1])]
+        self._scalar_format, self._check_format = _gapped(scalars), _gapped([("", at, "I") for at in checks])
+        self._check_values = struct.unpack_from(self._check_format, data, 0) if checks else ()
+
+    def read(self, data: bytes) -> Fields | None:
+        """The fields of ``data`` if it has this layout (same lengths and strings), else None."""
+        if self._check_values and struct.unpack_from(self._check_format, data, 0) != self._check_values:
+            return None
+        values = Fields(zip(self._scalar_names, struct.unpack_from(self._scalar_format, data, 0), strict=True))
+        for name, start, end, raw in self._strings:
+            if data[start:end] != raw:
+                return None
+            values[name] = self._texts[name]
+        for name, dtype, count, first in self._arrays:
+            values[name] = np.frombuffer(data, dtype=dtype, count=count, offset=first)
+        return values
+
+
+def _gapped(fields: list[tuple[str, int, str]]) -> str:
+    """One ``struct`` format reading the given (name, offset, code) fields, with pad bytes between."""
+    form, position = "<", 0
+    for _, offset, code in sorted(fields, key=lambda field: field[1]):
+        form += f"{offset - position}x{code}" if offset > position else code
+        position = offset + struct.calcsize("<" + code)
+    return form
 
 
 def _aligned(offset: int, size: int) -> int:

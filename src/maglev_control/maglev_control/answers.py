@@ -59,6 +59,7 @@ class BankAnswer:
         self.rejected = 0
         self._frame_ids: bytes | None = None
         self._rows = np.zeros(0, dtype=np.int64)
+        self._take: slice | np.ndarray = self._rows
         self._present = np.zeros(len(self.ids), dtype=bool)
         self.answered_ids = self.ids[:0]
         self.voltage = np.zeros(0)
@@ -66,12 +67,18 @@ class BankAnswer:
 
     def _locate(self, frame_ids: Sequence[int]) -> None:
         """Where each hosted point sits in the frame (cached while the frame layout stays)."""
-        key = bytes(np.asarray(frame_ids, dtype=np.int64))
+        ids = np.asarray(frame_ids)
+        key = ids.tobytes() + ids.dtype.str.encode()
         if key == self._frame_ids:
             return
-        position = {int(point): row for row, point in enumerate(frame_ids)}
+        position = {int(point): row for row, point in enumerate(ids)}
         self._present = np.array([int(p) in position for p in self.ids], dtype=bool)
         self._rows = np.array([position.get(int(p), 0) for p in self.ids], dtype=np.int64)
+        contiguous = len(self._rows) and np.array_equal(self._rows, np.arange(self._rows[0],
+                                                                              self._rows[0] + len(self._rows)))
+        # The usual case, a slice of the frame in order: read it as a view instead of gathering.
+        self._take = slice(int(self._rows[0]), int(self._rows[0]) + len(self._rows)) \
+            if contiguous and self._present.all() else self._rows
         self._frame_ids = key
 
     def answer(self, frame: Any) -> None:
@@ -79,12 +86,17 @@ class BankAnswer:
         if self.last_step is not None and frame.step == self.last_step:
             return
         self._locate(frame.control_point_ids)
-        rows = self._rows
-        gap, gap_rate, accel, current = (np.asarray(getattr(frame, name), dtype=np.float64)[rows]
+        gap, gap_rate, accel, current = (np.asarray(getattr(frame, name), dtype=np.float64)[self._take]
                                          for name in ("gap", "gap_rate", "acceleration", "current"))
-        usable = self._present & np.isfinite(gap) & np.isfinite(gap_rate) & np.isfinite(accel) & np.isfinite(current)
+        # NaN or inf in any input makes the sum non-finite (finite sensor values cannot overflow it).
+        usable = self._present & np.isfinite(gap + gap_rate + accel + current)
         if self.last_step is not None and frame.step < self.last_step:
             self.bank.integral[:] = 0.0  # the simulator started a new run
+        self.last_step = frame.step
+        if usable.all():
+            self.voltage = self.bank.update(gap, gap_rate, accel, current)
+            self.answered_ids, self.current_reference = self.ids, self.bank.last_current_reference
+            return
         before = self.bank.integral.copy()
         voltage = self.bank.update(gap, gap_rate, accel, current)
         self.bank.integral = np.where(usable, self.bank.integral, before)
@@ -92,4 +104,3 @@ class BankAnswer:
         self.answered_ids = self.ids[usable]
         self.voltage = voltage[usable]
         self.current_reference = self.bank.last_current_reference[usable]
-        self.last_step = frame.step

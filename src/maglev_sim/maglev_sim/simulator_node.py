@@ -127,18 +127,20 @@ class ReplyBook:
 
     def take(self, step: int, current_step: int, points: np.ndarray, voltages: np.ndarray) -> None:
         """Record replies to frame ``step``; refuse NaN and unknown ids; count stale ones."""
-        points = np.asarray(points, dtype=np.int64)
+        points = np.asarray(points, dtype=np.intp)
         voltages = np.asarray(voltages, dtype=np.float64)
-        known = (points >= 0) & (points < self.n)
-        finite = known & np.isfinite(voltages)
-        self.counts["rejected_unknown"] += int(np.count_nonzero(~known))
-        self.counts["rejected_nan"] += int(np.count_nonzero(known & ~finite))
-        points, voltages = points[finite], voltages[finite]
+        if not (len(points) and points.max() < self.n and points.min() >= 0 and np.isfinite(voltages).all()):
+            known = (points >= 0) & (points < self.n)
+            finite = known & np.isfinite(voltages)
+            self.counts["rejected_unknown"] += int(np.count_nonzero(~known))
+            self.counts["rejected_nan"] += int(np.count_nonzero(known & ~finite))
+            points, voltages = points[finite], voltages[finite]
         self.last_answer_wall[points] = time.monotonic()
-        self.reply_step[points] = np.maximum(self.reply_step[points], step)
         if step != current_step:
+            self.reply_step[points] = np.maximum(self.reply_step[points], step)
             self.counts["stale"] += len(points)
-        else:
+        else:  # the usual case: an answer to the frame being waited on
+            self.reply_step[points] = step
             self.counts["replies"] += len(points)
             self.answered[points] = True
         if current_step >= step:
@@ -162,6 +164,7 @@ class SimulatorNode(Node):
         self.standby = make_bank(self.sim.layout, self.scenario.gains)
         self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
         self.faulted = np.zeros(self.sim.n_cp, dtype=bool)
+        self.standby_voltage = self.sim.nominal_voltage.astype(np.float64).copy()
         self.fault_step = np.zeros(self.sim.n_cp, dtype=np.int64)  # step at which each point was faulted
         self.names = [c.name for c in self.sim.layout]
         self.body_names = [b.name for b in self.scenario.model.bodies]
@@ -290,6 +293,8 @@ class SimulatorNode(Node):
         self.step_started_wall = time.monotonic()
         self.last_send_wall = self.step_started_wall
         self.frame_publisher.publish(self.frame_bytes)
+        # While the controllers work: the hot standby's answer to the same frame, and the vibration.
+        self.standby_voltage = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
         batch = self.vibration.add(frame.step, frame.time, frame.body_accel_z, frame.body_accel_y, frame.force)
         if batch is not None:
             self._publish_vibration(batch)
@@ -381,8 +386,7 @@ class SimulatorNode(Node):
     def _integrate(self) -> bool:
         """Integrate one control period with the answered (or standby) voltages; False once the run ended."""
         frame = self.frame
-        standby = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
-        voltages = np.where(self.faulted, standby, self.book.voltage)
+        voltages = np.where(self.faulted, self.standby_voltage, self.book.voltage)
         if self.recording:
             self.history.append((frame, voltages.copy()))
         events = self.sim.advance(voltages)
