@@ -95,7 +95,7 @@ def ping_pong(round_trips: int = 2000) -> dict[str, float]:
     return {"median_us": statistics.median(times), "p99_us": times[int(0.99 * len(times))]}
 
 
-DEMO_READERS = "[/maglev/body_accelerations:2, /maglev/magnet_forces:2, /maglev/sensors:2, /clock:1]"
+DEMO_READERS = "['/maglev/body_accelerations:2', '/maglev/magnet_forces:2', '/maglev/sensors:2', '/clock:1']"
 
 
 def start_quiet(command: list[str]) -> subprocess.Popen:
