@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from network import simulator_command
+from pace import scaled
 from rosproc import RosProcess
 
 from maglev_sim.runner import run
@@ -75,17 +77,17 @@ def test_lockstep_run_across_three_hosts_equals_the_in_process_run(hosts: Hosts,
     try:
         # The simulator holds step 0 until every control point answers, so the
         # listener can join first and see the whole run.
-        simulator = hosts.run("simulator", "ros2", "run", "maglev_sim", "simulator", "--ros-args",
-                              "-p", f"scenario:={SCENARIO}", "-p", f"duration:={DURATION}",
-                              "-p", f"record_path:={record}")
+        simulator = hosts.run("simulator", *simulator_command(SCENARIO, DURATION, f"record_path:={record}"))
         started.append(simulator)
-        frames = hosts.run("listener", "ros2", "topic", "echo", "/maglev/sensors", "--field", "step")
-        started.append(frames)
         layout = hosts.run("listener", "ros2", "topic", "echo", "/maglev/layout", "--once",
-                           "--timeout", "60", "--field", "vehicle")
+                           "--timeout", f"{scaled(60.0):.0f}", "--field", "vehicle")
         started.append(layout)
         assert layout.wait(timeout=90) == 0, layout.output
         assert layout.output.splitlines()[0] == "ls20"
+        # The listener's host knows the simulator now; with the type given, echo also waits for it.
+        frames = hosts.run("listener", "ros2", "topic", "echo", "/maglev/sensors", "maglev_msgs/msg/SensorFrame",
+                           "--field", "step")
+        started.append(frames)
         started.append(hosts.run("controllers", "ros2", "run", "maglev_control", "pid_container"))
         assert simulator.wait(timeout=120) == 0, simulator.output
         frames.wait_for_line(r"^\d+$", timeout=30)

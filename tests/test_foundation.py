@@ -8,6 +8,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from pace import scaled
 from rosproc import REPO, pid_alive, run_to_end, wait_until
 
 pytestmark = pytest.mark.system
@@ -68,7 +69,7 @@ def two_node_launch(tmp_path: Path) -> Path:
 
 
 def echo_once(topic: str) -> str:
-    code, output = run_to_end("ros2", "topic", "echo", topic, "--once", "--timeout", "20")
+    code, output = run_to_end("ros2", "topic", "echo", topic, "--once", "--timeout", f"{scaled(20.0):.0f}")
     assert code == 0, output
     return output
 
@@ -82,8 +83,11 @@ def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, 
     launch.wait_for_line(r"\[demo\.beat_a\]: publishing")
     launch.wait_for_line(r"\[demo\.beat_b\]: publishing")
 
-    code, nodes = run_to_end("ros2", "node", "list")
-    assert code == 0 and {"/demo/beat_a", "/demo/beat_b"} <= set(nodes.split())
+    def both_listed() -> bool:  # each call is a fresh participant, whose discovery can outlast its settle time
+        code, nodes = run_to_end("ros2", "node", "list")
+        return code == 0 and {"/demo/beat_a", "/demo/beat_b"} <= set(nodes.split())
+
+    wait_until(both_listed, timeout=60, interval=0.5, message="both nodes in `ros2 node list`")
     assert "data: value-from-params-file" in echo_once("/demo/beat_a/heartbeat")
     assert "data: from-launch-argument" in echo_once("/demo/beat_b/heartbeat")
 

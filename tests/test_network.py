@@ -236,13 +236,17 @@ def test_a_parameter_of_the_wrong_type_is_a_clear_start_up_error() -> None:
     assert code == 2 and "duration" in output and "decimal point" in output and "Traceback" not in output, output
 
 
-def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(start, ros: RosTestNode) -> None:
+def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(start, ros: RosTestNode,
+                                                                                tmp_path: Path) -> None:
     """One control point answers each frame only when the next one comes: 1 voltage in 20 is late, always.
 
     Its answer then always misses its period (the simulator holds the one before: a step of delay,
     which the loop tolerates), whatever the machine's speed, so /diagnostics must warn with the rate.
+    The guideway is smooth: on a slow machine more voltages are late, and that must not end the run.
     """
-    scenario = load_scenario(LS20)
+    smooth = tmp_path / "ls20_smooth.yaml"
+    smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 60.0\n")
+    scenario = load_scenario(str(smooth))
     layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
     late_point = layout[-1]
     controller = make_controllers(layout, scenario.gains)[late_point.id]
@@ -265,7 +269,7 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     tardy.node.create_subscription(SensorFrame, topics.SENSORS, respond, CONTROL_LOOP)
     diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
     try:
-        simulator = start(*simulator_command(LS20, 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}"))
+        simulator = start(*simulator_command(str(smooth), 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}"))
         others = ",".join(p.name for p in layout if p.id != late_point.id)
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
         line = simulator.wait_for_line(r"real-time capacity: .*")
