@@ -21,7 +21,7 @@ from pathlib import Path
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
-from network import heard_on_diagnostics
+from network import heard_on_diagnostics, simulator_command
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
@@ -72,8 +72,7 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     heard_on_diagnostics(listener, "maglev: monitor")
     # The lockstep simulator re-sends its first frame until every control point answers: start the PID
     # containers only once the monitor receives it, so that the monitor sees the run from step 0.
-    simulator = start("ros2", "run", "maglev_sim", "simulator", "--ros-args", "-p", f"scenario:={scenario}",
-                      "-p", f"duration:={DURATION}")
+    simulator = start(*simulator_command(str(scenario), DURATION))
     monitor.wait_for_line(r"analysing vibration data from step 0 \(t = 0\.000 s\)", timeout=60)
     for k in range(2):
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
@@ -161,9 +160,9 @@ def test_diagnostics_report_levels_and_stream_counters(runs: dict[str, Run]) -> 
         node.close()
     (status,) = [s for s in array.status if s.name == "maglev: monitor"]
     values = {kv.key: kv.value for kv in status.values}
-    assert status.level == DiagnosticStatus.OK and "all levels NORMAL" in status.message, status.message
+    assert int(values["lost_steps"]) == 0, values
+    assert status.level == DiagnosticStatus.OK and "all levels NORMAL" in status.message, (status.message, values)
     assert int(values["steps"]) >= 5000 and values["vehicle"] == "hs77" and values["level.CDN"] == "NORMAL"
-    assert int(values["lost_steps"]) == 0
 
 
 @pytest.fixture

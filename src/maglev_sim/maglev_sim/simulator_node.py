@@ -296,6 +296,8 @@ class SimulatorNode(Node):
         # While the controllers work: the hot standby's answer to the same frame, and the vibration.
         self.standby_voltage = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
         batch = self.vibration.add(frame.step, frame.time, frame.body_accel_z, frame.body_accel_y, frame.force)
+        if frame.step == 0:  # frame 0 alone: a monitor or recorder sees the run start before any answer
+            batch = self.vibration.flush()
         if batch is not None:
             self._publish_vibration(batch)
         if frame.step % self.clock_steps == 0:
@@ -321,7 +323,7 @@ class SimulatorNode(Node):
         constant = {"header.frame_id": self.scenario.model.name, "sample_period": self.sim.control_period}
         body_layout = {**constant, "body_names": self.body_names, "body_kinds": self.body_kinds}
         force_layout = {**constant, "control_point_ids": self.ids}
-        if batch.count != self.vibration.size:  # the last, partial batch of a run
+        if batch.count != self.vibration.size:  # frame 0 alone, or the last, partial batch of a run
             self.body_publisher.publish(codec(BodyAccelerations).encode({**body_layout, **bodies}))
             self.force_publisher.publish(codec(MagnetForces).encode({**force_layout, **forces}))
             return
