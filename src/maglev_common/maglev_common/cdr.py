@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import importlib
 import struct
-from collections.abc import Sequence
 from functools import cache
 from typing import Any
 
@@ -292,7 +291,3 @@ def stamp_fields(nanoseconds: int, prefix: str = "header.stamp") -> dict[str, in
     sec, nanosec = divmod(int(nanoseconds), 1_000_000_000)
     return {f"{prefix}.sec": sec, f"{prefix}.nanosec": nanosec}
 
-
-def leaf_names(message_type: type) -> Sequence[str]:
-    """The dotted leaf names a message's codec reads and writes."""
-    return [name for name, _ in codec(message_type).leaves]
