@@ -87,7 +87,6 @@ def recorded_statuses(bag: Path) -> list[CdnStatus]:
     return [deserialize_message(m.data, CdnStatus) for m in BagReader(bag).messages([topics.CDN_STATUS])]
 
 
-@pytest.mark.quick
 def test_offline_timeline_of_a_recorded_network_equals_the_live_cdn_status(start, tmp_path: Path) -> None:
     bag = record_run(start, tmp_path)
     live = recorded_statuses(bag)

@@ -57,6 +57,7 @@ def grid_file(tmp_path: Path) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_small_grid_trends_outputs_cache_and_resume(grid_file: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "out"
     log = sweep(grid_file, out, capsys=capsys)
@@ -84,6 +85,7 @@ def test_small_grid_trends_outputs_cache_and_resume(grid_file: Path, tmp_path: P
     assert "16 cached, 0 to run" in sweep(grid_file, out, capsys=capsys)
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_gives_the_local_results(tmp_path: Path) -> None:
     distributed = pytest.importorskip("distributed")
     grid = parse_grid({**GRID, "families": GRID["families"][:1]}, "grid.yaml")
@@ -124,6 +126,7 @@ def test_packaged_paper_grid_is_valid() -> None:
     assert grid.base["speed_kmh"] == 600.0
 
 
+@pytest.mark.slow
 def test_ros2_run_sweep_resumes_a_finished_sweep(grid_file: Path, tmp_path: Path, capsys) -> None:
     out = tmp_path / "out"
     sweep(grid_file, out, capsys=capsys)

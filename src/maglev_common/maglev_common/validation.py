@@ -8,6 +8,8 @@ written.
 
 from __future__ import annotations
 
+import copy
+import functools
 import math
 import re
 from collections.abc import Iterable, Mapping, Sequence
@@ -20,11 +22,13 @@ import yaml
 __all__ = ["ConfigError", "Fields", "YamlLoader", "load_yaml_file", "parse_yaml_text"]
 
 
-class YamlLoader(yaml.SafeLoader):
+class YamlLoader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # type: ignore[misc]
     """Safe loader that also reads ``1e5`` / ``2.0e6`` as floats.
 
     Plain PyYAML follows YAML 1.1 and returns such scientific literals as
     strings, which would make ordinary parameter files fail validation.
+    The libyaml parser, where PyYAML has it, reads a vehicle file some ten
+    times faster than the pure-Python one (sweeps load one per case).
     """
 
 
@@ -77,11 +81,17 @@ def load_named_yaml(package: str, folder: str, name_or_path: str | Path, base_di
         if not resource.is_file():
             raise ConfigError(text, field, f"unknown {noun}; available: {packaged_names(package, folder)}")
         source = f"{folder}/{text}.yaml"
-        return parse_yaml_text(resource.read_text(encoding="utf-8"), source), source
+        return copy.deepcopy(_parse_packaged(resource.read_text(encoding="utf-8"), source)), source
     path = Path(text)
     if not path.is_absolute() and base_dir is not None:
         path = base_dir / path
     return load_yaml_file(path), str(path)
+
+
+@functools.lru_cache(maxsize=64)
+def _parse_packaged(text: str, source: str) -> dict[str, Any]:
+    """Packaged files are read again for every case of a sweep: parse each text once."""
+    return parse_yaml_text(text, source)
 
 
 def parse_yaml_text(text: str, source: str) -> dict[str, Any]:
