@@ -27,7 +27,17 @@ from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
 from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING, VIBRATION
-from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus, ControlPoint, DnArray, VehicleLayout
+from maglev_monitor.comfort import ComfortStream
+from maglev_monitor.messages import feed_comfort
+from maglev_msgs.msg import (
+    BodyAccelerations,
+    CdnAlarm,
+    CdnStatus,
+    ControlPoint,
+    DnArray,
+    RideComfort,
+    VehicleLayout,
+)
 
 pytestmark = pytest.mark.system
 
@@ -56,6 +66,8 @@ class Run:
     monitor: RosProcess
     statuses: list[CdnStatus]
     alarms: list[CdnAlarm]
+    comfort: list[RideComfort]
+    accelerations: list[BodyAccelerations]  #: as published (the lockstep simulator re-sends step 0)
 
 
 def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Path) -> Run:
@@ -69,6 +81,8 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     status = listener.listen(CdnStatus, topics.CDN_STATUS, MONITORING)
     dn = listener.listen(DnArray, topics.DN, MONITORING)
     alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+    comfort = listener.listen(RideComfort, topics.COMFORT, MONITORING)
+    accelerations = listener.listen(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
     heard_on_diagnostics(listener, "maglev: monitor")
     # The lockstep simulator re-sends its first frame until every control point answers: start the PID
     # containers only once the monitor receives it, so that the monitor sees the run from step 0.
@@ -78,8 +92,8 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
     assert simulator.wait(timeout=90) == 0, simulator.output
     try:
-        wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2, timeout=30,
-                   message="two CDN status and DN messages")
+        wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2 and len(comfort.snapshot()) >= 5,
+                   timeout=30, message="two CDN status and DN messages, five comfort reports")
     except AssertionError as error:
         raise AssertionError(f"{error}; monitor output:\n{monitor.output}") from None
     statuses, arrays = status.snapshot(), dn.snapshot()
@@ -88,7 +102,7 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     assert [a.header.stamp for a in arrays] == [s.header.stamp for s in statuses]  # both end at the window end
     assert [c.name for c in arrays[0].channels][:3] == ["carbody_vertical_accel", "bogie_vertical_accel",
                                                        "suspension_magnet_vertical_accel"]
-    return Run(monitor, statuses, alarms.snapshot())
+    return Run(monitor, statuses, alarms.snapshot(), comfort.snapshot(), accelerations.snapshot())
 
 
 def stop(processes: list[RosProcess]) -> None:
@@ -163,6 +177,28 @@ def test_diagnostics_report_levels_and_stream_counters(runs: dict[str, Run]) -> 
     assert int(values["lost_steps"]) == 0, values
     assert status.level == DiagnosticStatus.OK and "all levels NORMAL" in status.message, (status.message, values)
     assert int(values["steps"]) >= 5000 and values["vehicle"] == "hs77" and values["level.CDN"] == "NORMAL"
+
+
+def test_comfort_topic_is_the_comfort_module_on_the_published_accelerations(runs: dict[str, Run]) -> None:
+    for run in runs.values():
+        stream = ComfortStream(1000.0)
+        expected = [report for message in run.accelerations for report in feed_comfort(stream, message)]
+        published = run.comfort
+        assert [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in published] == \
+            [k * 1_000_000_000 + 999_000_000 for k in range(5)]  # once per second of sim time
+        assert len(expected) >= len(published)
+        for message, report in zip(published, expected, strict=False):
+            (body,) = report.bodies
+            assert list(message.body_names) == ["carbody"] and message.duration == pytest.approx(report.duration_s)
+            for field, value in (("vertical_rms_1s", body.vertical_running), ("lateral_rms_1s", body.lateral_running),
+                                 ("vertical_rms_run", body.vertical_overall), ("lateral_rms_run", body.lateral_overall),
+                                 ("total_rms_run", body.total_overall), ("sperling_vertical", body.sperling_vertical),
+                                 ("sperling_lateral", body.sperling_lateral)):
+                assert getattr(message, field)[0] == pytest.approx(value, rel=1e-12, abs=1e-15), field
+            assert list(message.comfort_band) == [body.band]
+    # a 5 mm vertical wave shakes the carbody more than a 1 mm one
+    gentle, strong = runs["gentle"].comfort[-1], runs["strong"].comfort[-1]
+    assert strong.vertical_rms_run[0] > 2 * gentle.vertical_rms_run[0] > 0.0
 
 
 @pytest.fixture

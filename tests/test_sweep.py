@@ -20,8 +20,18 @@ import pytest
 import yaml
 from rosproc import RosProcess, pid_alive, wait_until
 
+from maglev_monitor.comfort import COMFORT_BANDS
 from maglev_monitor.rolling import CDN_SOURCE
-from maglev_monitor.sweep import SweepError, load_grid, main, parse_grid, phase_statistics, run_grid, table
+from maglev_monitor.sweep import (
+    SweepError,
+    comfort_columns,
+    load_grid,
+    main,
+    parse_grid,
+    phase_statistics,
+    run_grid,
+    table,
+)
 
 GRID = {
     "base": {"vehicle": "hs77", "speed_kmh": 600.0, "duration": 10.0},
@@ -71,6 +81,10 @@ def test_small_grid_trends_outputs_cache_and_resume(grid_file: Path, tmp_path: P
     small, large = by[("amplitude", 20.0, 0.001)], by[("amplitude", 20.0, 0.005)]
     assert float(large["cdn_first"]) > 2 * float(small["cdn_first"])  # and rises with the amplitude
     assert all(r["runs"] == "4" and r["windows"] == "2" and r["event"] == "" for r in rows)
+    bands = {name for _low, _high, name in COMFORT_BANDS}
+    for r in rows:  # a comfort column per case: the carbody's weighted RMS, its band, Sperling's Wz
+        assert 0.0 < float(r["comfort_vertical_rms"]) < 5.0 and float(r["sperling_vertical"]) > 0.0, r
+        assert set(r["comfort_band"].split(" to ")) <= bands, r["comfort_band"]
     for name in FIGURES:
         assert (out / name).stat().st_size > 10_000, name
     cache = sorted((out / "cache").glob("*.json"))
@@ -152,3 +166,13 @@ def test_entry_phases_are_averaged_and_an_event_in_any_run_voids_the_case() -> N
     assert stats["cdn_first"] == pytest.approx(0.2) and stats["dn_bogie_first"] == pytest.approx(0.1)
     assert (stats["cdn_first_min"], stats["cdn_first_max"]) == (0.1, 0.3)
     assert phase_statistics([_run(0.1), _run(0.0, ("contact at t = 0.3 s",))], settle=0.0) == {}
+
+
+def test_comfort_columns_are_the_mean_over_entry_phases_with_the_band_of_the_mean() -> None:
+    def run(total: float) -> dict:
+        return {**_run(0.1), "comfort": {"comfort_vertical_rms": total, "comfort_lateral_rms": 0.0,
+                                         "comfort_total_rms": total, "sperling_vertical": 2.0, "sperling_lateral": 1.0}}
+
+    row = comfort_columns([run(0.2), run(0.4)])
+    assert row["comfort_total_rms"] == pytest.approx(0.3) and row["comfort_band"] == "not uncomfortable"
+    assert comfort_columns([run(0.2), {**_run(0.0, ("contact",)), "comfort": {}}]) == {}

@@ -20,6 +20,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DnArray.msg"
   "msg/CdnStatus.msg"
   "msg/CdnAlarm.msg"
+  "msg/RideComfort.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

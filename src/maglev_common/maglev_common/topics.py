@@ -15,6 +15,7 @@ EVENTS = "/maglev/events"  # maglev_msgs/SimulationEvent
 DN = "/maglev/monitor/dn"  # maglev_msgs/DnArray
 CDN_STATUS = "/maglev/monitor/cdn"  # maglev_msgs/CdnStatus
 CDN_ALARM = "/maglev/monitor/alarm"  # maglev_msgs/CdnAlarm, latched
+COMFORT = "/maglev/monitor/comfort"  # maglev_msgs/RideComfort, once per second of sim time
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray
 CLOCK = "/clock"  # rosgraph_msgs/Clock
 

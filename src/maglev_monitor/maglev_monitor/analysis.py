@@ -20,7 +20,11 @@ are complete):
   monitor's ``/maglev/monitor/cdn`` (``ros2 bag record -a``) -- whether the
   offline timeline matches it within 1e-9;
 - ``gaps.png``, ``currents.png``, ``accelerations.png``, ``dn_components.png``,
-  ``cdn.png`` (0.1 / 0.2 thresholds, WARNING / CRITICAL periods shaded).
+  ``cdn.png`` (0.1 / 0.2 thresholds, WARNING / CRITICAL periods shaded),
+  ``comfort.png`` (each carbody's running 1 s ISO 2631-1 weighted RMS against
+  the comfort bands; the whole run's values and Sperling's Wz are in
+  ``summary.json`` under ``comfort``, computed as the live monitor's
+  ``/maglev/monitor/comfort`` is, by :mod:`maglev_monitor.comfort`).
 
 Exit status: 0; 2 for bad input (bag, topics, configuration), with one line
 naming the file and what is wrong; 1 for a failure while analysing or writing.
@@ -48,6 +52,7 @@ from maglev_bag import BagError, BagReader
 from maglev_common import topics
 
 from .alarm import AlarmEvent, Level
+from .comfort import COMFORT_BANDS, WD, WK, ComfortValues, record_comfort, running_rms, sperling_rating, weighted
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
 from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
@@ -65,7 +70,7 @@ NEEDED = {
 }
 LIVE_TYPE = "maglev_msgs/msg/CdnStatus"  #: the live monitor's output on topics.CDN_STATUS, if recorded
 TOLERANCE = 1e-9  #: offline vs live CDN / DN
-FIGURES = ("gaps.png", "currents.png", "accelerations.png", "dn_components.png", "cdn.png")
+FIGURES = ("gaps.png", "currents.png", "accelerations.png", "dn_components.png", "cdn.png", "comfort.png")
 PROGRESS_PERIOD = 1.0  # s of wall time between progress lines
 
 
@@ -393,7 +398,61 @@ def summary(analysis: Analysis) -> dict[str, Any]:
                           if e.level != e.previous],
         "live_monitor": compare_live(analysis),
         "later_runs_ignored": analysis.later_runs,
+        "comfort": comfort_summary(analysis),
     }
+
+
+# ------------------------------------------------------------ ride comfort
+def carbody_signals(analysis: Analysis) -> tuple[FloatArray, dict[str, tuple[FloatArray, FloatArray]]]:
+    """Times (s) and (vertical, lateral) accelerations of every carbody of the bag, in step order."""
+    times, values = analysis.bodies.arrays()
+    kinds = analysis.body_kinds
+    signals = {name: (values[0][:, k], values[1][:, k]) for k, name in enumerate(analysis.bodies.columns)
+               if values and k < len(kinds) and kinds[k] == "carbody"}
+    return times, signals
+
+
+def comfort_values(analysis: Analysis) -> list[ComfortValues]:
+    """Each carbody's whole-run ride comfort (the live monitor's last report, if it ended on a second)."""
+    rate = analysis.config.source_rate_hz
+    _, signals = carbody_signals(analysis)
+    return [record_comfort(name, v, y, rate) for name, (v, y) in signals.items()]
+
+
+def comfort_summary(analysis: Analysis) -> dict[str, Any]:
+    """summary.json's ``comfort``: per carbody the whole run's weighted RMS, band, Sperling index."""
+    return {c.body: {"vertical_rms": c.vertical_overall, "lateral_rms": c.lateral_overall,
+                     "total_rms": c.total_overall, "band": c.band,
+                     "sperling_vertical": _number(c.sperling_vertical),
+                     "sperling_lateral": _number(c.sperling_lateral),
+                     "sperling_rating": {"vertical": sperling_rating(c.sperling_vertical),
+                                         "lateral": sperling_rating(c.sperling_lateral)}}
+            for c in comfort_values(analysis)}
+
+
+def _comfort(analysis: Analysis, path: Path) -> None:
+    """Running 1 s weighted RMS of each carbody, vertical (Wk) and lateral (Wd), over the comfort bands."""
+    import matplotlib.pyplot as plt
+
+    rate = analysis.config.source_rate_hz
+    times, signals = carbody_signals(analysis)
+    fig, axes = plt.subplots(max(1, len(signals)), 1, figsize=(9, 3.6 * max(1, len(signals))), squeeze=False)
+    for ax, (name, (v, y)) in zip(axes[:, 0], signals.items(), strict=False):
+        for signal, weighting, label in ((v, WK, "vertical (Wk)"), (y, WD, "lateral (Wd)")):
+            ax.plot(times, running_rms(weighted(weighting, signal, rate), rate), linewidth=1.0, label=label)
+        for low, _high, band in COMFORT_BANDS[1:3]:
+            ax.axhline(low, color="grey", linestyle=":", linewidth=0.8)
+            ax.text(times[0] if times.size else 0.0, low, f" {band} from {low:g}", fontsize=7, va="bottom",
+                    color="grey")
+        whole = record_comfort(name, v, y, rate)
+        ax.set_title(f"{name}: running 1 s weighted RMS; whole run {whole.vertical_overall:.3f} / "
+                     f"{whole.lateral_overall:.3f} m/s² ({whole.band}), Sperling Wz "
+                     f"{whole.sperling_vertical:.2f} / {whole.sperling_lateral:.2f}", fontsize=9)
+        ax.set_ylabel("m/s²")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    axes[-1, 0].set_xlabel("simulation time (s)")
+    _save(fig, path)
 
 
 # ------------------------------------------------------------ figures
@@ -496,7 +555,7 @@ def _save(fig, path: Path) -> None:
 
 
 def plot(analysis: Analysis, outdir: Path) -> list[Path]:
-    """The five figures of FIGURES."""
+    """The figures of FIGURES."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -506,6 +565,7 @@ def plot(analysis: Analysis, outdir: Path) -> list[Path]:
         "accelerations.png": lambda p: _accelerations(analysis, p),
         "dn_components.png": lambda p: _dn_components(analysis, p),
         "cdn.png": lambda p: _cdn(analysis, p),
+        "comfort.png": lambda p: _comfort(analysis, p),
     }
     for name in FIGURES:
         makers[name](outdir / name)
@@ -550,6 +610,9 @@ def _report_line(report: dict[str, Any], outdir: Path) -> str:
     peak = report["max_cdn"]
     text = f"{report['hops']} hops of {report['vehicle']}"
     text += f", max CDN {peak['value']:.3f} at {peak['time_s']:.3f} s" if peak else ", no valid CDN"
+    for body, comfort in report["comfort"].items():
+        text += (f", {body} comfort {comfort['total_rms']:.3f} m/s² ({comfort['band']}), Sperling Wz "
+                 f"{comfort['sperling_vertical'] or math.nan:.2f} / {comfort['sperling_lateral'] or math.nan:.2f}")
     live = report["live_monitor"]
     if live["recorded"]:
         text += ", live monitor " + ("matched" if live["matches"] else "DIFFERS: " + "; ".join(live["problems"][:3]))

@@ -43,6 +43,7 @@ good, 2.75-3.0 acceptable.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -95,15 +96,21 @@ class Weighting:
 
     def sos(self, rate_hz: float) -> FloatArray:
         """Digital second-order sections at ``rate_hz``: each section bilinear, prewarped at its corner."""
-        rows = []
-        for numerator, denominator, corner in self.sections():
-            # prewarping: H(s) -> H(s r), r = (pi fc / fs) / tan(pi fc / fs), so the corner maps exactly
-            r = (math.pi * corner / rate_hz) / math.tan(math.pi * corner / rate_hz)
-            num = [c * r ** (2 - k) for k, c in enumerate(numerator)]
-            den = [c * r ** (2 - k) for k, c in enumerate(denominator)]
-            b, a = bilinear(num, den, fs=rate_hz)
-            rows.append(tf2sos(b, a))
-        return np.vstack(rows)
+        return _sos(self, rate_hz).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _sos(weighting: Weighting, rate_hz: float) -> FloatArray:
+    """See :meth:`Weighting.sos` (cached: a design costs milliseconds)."""
+    rows = []
+    for numerator, denominator, corner in weighting.sections():
+        # prewarping: H(s) -> H(s r), r = (pi fc / fs) / tan(pi fc / fs), so the corner maps exactly
+        r = (math.pi * corner / rate_hz) / math.tan(math.pi * corner / rate_hz)
+        num = [c * r ** (2 - k) for k, c in enumerate(numerator)]
+        den = [c * r ** (2 - k) for k, c in enumerate(denominator)]
+        b, a = bilinear(num, den, fs=rate_hz)
+        rows.append(tf2sos(b, a))
+    return np.vstack(rows)
 
 
 #: ISO 2631-1 Table A.2: Wk (vertical, z) and Wd (horizontal, x and y) for comfort and health.
@@ -304,6 +311,7 @@ class ComfortReport:
 
     stamp_ns: int  #: sim time of the last sample included
     step: int  #: its step
+    duration_s: float  #: samples in the whole-run values, in s
     bodies: tuple[ComfortValues, ...]
 
 
@@ -343,7 +351,8 @@ class ComfortStream:
         if self._next_step is not None and step > self._next_step:
             self.lost += step - self._next_step
         for index in columns:
-            self.bodies.setdefault(names[index], CarbodyComfort(names[index], self.rate_hz))
+            if names[index] not in self.bodies:
+                self.bodies[names[index]] = CarbodyComfort(names[index], self.rate_hz)
         reports = []
         k = start
         while k < len(stamps_ns):
@@ -353,7 +362,8 @@ class ComfortStream:
                 self.bodies[names[index]].push(vertical[k:end, index], lateral[k:end, index])
             k = end
             if (step + k) % self.period_steps == 0 and self.bodies:
-                reports.append(ComfortReport(int(stamps_ns[k - 1]), step + k - 1,
+                samples = next(iter(self.bodies.values())).vertical.count
+                reports.append(ComfortReport(int(stamps_ns[k - 1]), step + k - 1, samples / self.rate_hz,
                                              tuple(b.values() for b in self.bodies.values())))
         self._next_step = step + len(stamps_ns)
         return reports

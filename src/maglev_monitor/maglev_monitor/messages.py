@@ -15,6 +15,7 @@ import numpy as np
 
 from maglev_msgs.msg import ControlPoint
 
+from .comfort import ComfortReport, ComfortStream
 from .sources import ControlPointInfo, Layout, SourceError
 from .stream import StreamMonitor, StreamUpdate
 
@@ -80,3 +81,10 @@ def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
             updates += stream.forces(message.step + k, stamps[k], message.control_point_ids, force[k])
         return updates
     raise ValueError(f"unknown message kind {kind!r}")
+
+
+def feed_comfort(stream: ComfortStream, message) -> list[ComfortReport]:
+    """Hand one ``BodyAccelerations`` message to the carbody comfort ``stream``; returns its reports."""
+    samples = samples_in(message)
+    return stream.push(message.step, sample_stamps_ns(message, samples), message.body_names, message.body_kinds,
+                       rows(message.vertical, samples), rows(message.lateral, samples))

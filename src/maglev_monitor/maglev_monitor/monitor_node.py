@@ -9,7 +9,10 @@ a bag) into calls of the pure library and its results into messages:
 - ``/maglev/monitor/alarm`` (``CdnAlarm``, TRANSIENT_LOCAL): every level
   change of the CDN and of each component, plus each quantity's level when
   monitoring starts, so a late subscriber learns the current levels at once;
-- ``/diagnostics`` at 1 Hz (wall clock): state, levels, stream counters.
+- ``/diagnostics`` at 1 Hz (wall clock): state, levels, stream counters;
+- ``/maglev/monitor/comfort`` (``RideComfort``) once per second of sim time:
+  every carbody's ISO 2631-1 weighted RMS and Sperling index
+  (:mod:`maglev_monitor.comfort`), from the body accelerations.
 
 Everything published on the monitor topics depends on message contents only
 (step order, stamps), never on arrival timing, so replaying a bag gives the
@@ -46,12 +49,14 @@ from maglev_msgs.msg import (
     ChannelDn,
     DnArray,
     MagnetForces,
+    RideComfort,
     VehicleLayout,
 )
 
 from .alarm import AlarmEvent, Level
+from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
-from .messages import ACCELERATIONS, FORCES, feed, layout_of
+from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of
 from .rolling import CDN_SOURCE
 from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
@@ -124,6 +129,8 @@ class MonitorNode(Node):
         self.dn_publisher = self.create_publisher(DnArray, topics.DN, MONITORING)
         self.cdn_publisher = self.create_publisher(CdnStatus, topics.CDN_STATUS, MONITORING)
         self.alarm_publisher = self.create_publisher(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+        self.comfort_publisher = self.create_publisher(RideComfort, topics.COMFORT, MONITORING)
+        self.comfort: ComfortStream | None = None
         self.diagnostics_publisher = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
         self.inputs: dict[str, object] = {}
@@ -158,6 +165,7 @@ class MonitorNode(Node):
             self._fatal(str(error))
             return
         self.config, self.started_levels, self.receiving = config, False, False
+        self.comfort = ComfortStream(1.0 / layout.control_period)
         self.get_logger().info(
             f"monitoring {layout.vehicle}: {len(config.channels)} channels, CDN of "
             f"{len(config.cdn.components)} components, {config.window_s:g} s windows every {config.hop_s:g} s")
@@ -201,6 +209,8 @@ class MonitorNode(Node):
         for update in updates:
             self._publish(update)
             self.latency_s.append(time.monotonic() - arrived)
+        if kind == ACCELERATIONS:
+            self._publish_comfort(message)
 
     def _fatal(self, text: str) -> None:
         """A configuration that does not fit the vehicle: say which channel, report, stop (status 2)."""
@@ -229,6 +239,16 @@ class MonitorNode(Node):
         for event in events:
             self._announce(event, item, header)
         self.last_update = item
+
+    def _publish_comfort(self, message: BodyAccelerations) -> None:
+        """Ride comfort of the carbodies, once per second of sim time."""
+        try:
+            reports = feed_comfort(self.comfort, message)
+        except SourceError as error:
+            self._fatal(str(error))
+            return
+        for report in reports:
+            self.comfort_publisher.publish(comfort_message(report, self.stream.layout.vehicle))
 
     def _initial_events(self, item: StreamUpdate) -> list[AlarmEvent]:
         """Each quantity's level when monitoring starts (so the latched topic always holds a level)."""
@@ -301,6 +321,18 @@ class MonitorNode(Node):
             values["processing_latency_ms_max"] = f"{max(self.latency_s) * 1e3:.1f}"
         values.update({f"level.{s}": lvl.name for s, lvl in update.levels.items()})
         return DIAGNOSTIC_LEVELS[worst], message, values
+
+
+def comfort_message(report: ComfortReport, frame: str) -> RideComfort:
+    """A comfort report as a ``RideComfort`` message."""
+    bodies = report.bodies
+    return RideComfort(
+        header=ros_header(report.stamp_ns, frame), duration=report.duration_s,
+        body_names=[b.body for b in bodies], vertical_rms_1s=[b.vertical_running for b in bodies],
+        lateral_rms_1s=[b.lateral_running for b in bodies], vertical_rms_run=[b.vertical_overall for b in bodies],
+        lateral_rms_run=[b.lateral_overall for b in bodies], total_rms_run=[b.total_overall for b in bodies],
+        comfort_band=[b.band for b in bodies], sperling_vertical=[b.sperling_vertical for b in bodies],
+        sperling_lateral=[b.sperling_lateral for b in bodies])
 
 
 def main(argv: Sequence[str] | None = None) -> int:

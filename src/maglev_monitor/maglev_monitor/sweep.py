@@ -29,7 +29,12 @@ cluster.  Each finished case is cached as ``<outdir>/cache/<hash>.json``
 (hash of the case's full specification, monitor configuration included), so
 an interrupted sweep resumes where it stopped.  Outputs: ``results.csv`` and
 PNG figures (DN of carbody / bogie / suspension magnet and CDN against
-wavelength and amplitude, one line per magnet type).
+wavelength and amplitude, one line per magnet type).  Each case also reports
+the ride comfort of its carbody over the whole run (:mod:`maglev_monitor.comfort`,
+the worst carbody where there are several): ``comfort_vertical_rms``,
+``comfort_lateral_rms``, ``comfort_total_rms`` (m/s^2, ISO 2631-1 weighted),
+``comfort_band``, ``sperling_vertical`` and ``sperling_lateral``, each the
+mean over the entry phases.
 
 Grid YAML::
 
@@ -71,11 +76,12 @@ from typing import Any, TextIO
 import numpy as np
 import yaml
 
+from .comfort import comfort_band, record_comfort
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
 
-CACHE_VERSION = 4  # bump when a change alters case results
+CACHE_VERSION = 5  # bump when a change alters case results
 TRACK_KEYS = ("wavelength", "amplitude", "direction", "phase")
 STATISTICS = ("first", "mean", "last")
 MAGNET_LABELS = {"ems": "EMS", "ems_pm": "EMS+PM", "ems_sc": "EMS+SM"}  # SM: superconducting magnet
@@ -244,6 +250,31 @@ def channel_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
     return {**accel, **force}
 
 
+def carbody_comfort(config: MonitorConfig, result) -> dict[str, float]:
+    """Whole-run ride comfort of the run's worst carbody (largest total weighted RMS)."""
+    steps = int(round(result.scenario.settings.duration * config.source_rate_hz))
+    series = result.series
+    values = [record_comfort(name, series["body_accel_z"][:steps, k], series["body_accel_y"][:steps, k],
+                             config.source_rate_hz)
+              for k, (name, kind) in enumerate(zip(result.bodies, _body_kinds(result.bodies), strict=True))
+              if kind == "carbody"]
+    worst = max(values, key=lambda c: c.total_overall, default=None)
+    if worst is None:
+        return {}
+    return {"comfort_vertical_rms": worst.vertical_overall, "comfort_lateral_rms": worst.lateral_overall,
+            "comfort_total_rms": worst.total_overall, "sperling_vertical": worst.sperling_vertical,
+            "sperling_lateral": worst.sperling_lateral}
+
+
+def comfort_columns(runs: list[dict[str, Any]]) -> dict[str, Any]:
+    """A case's comfort columns: each value's mean over the entry phases, the band of the mean total."""
+    if not runs or any(not r.get("comfort") for r in runs):
+        return {}
+    row: dict[str, Any] = {k: float(np.mean([r["comfort"][k] for r in runs])) for k in runs[0]["comfort"]}
+    row["comfort_band"] = comfort_band(row["comfort_total_rms"])
+    return row
+
+
 def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     """Simulate and analyse one case; a plain dict (JSON-able) for the cache."""
     from maglev_sim.runner import run
@@ -260,6 +291,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     if result.events:
         out["wall_s"] = time.perf_counter() - t0
         return out
+    out["comfort"] = carbody_comfort(config, result)
     updates = Monitor(config).push(channel_series(config, result))
     for u in updates:
         values = {name: (r.value if r.valid else None) for name, r in u.channels.items()}
@@ -374,6 +406,7 @@ def table(grid: Grid, results: list[list[dict[str, Any]]]) -> list[dict[str, Any
         row["direction"] = case.get("direction", "vertical")
         row.update({k: json.dumps(v) if isinstance(v, dict) else v for k, v in case.items() if k not in row})
         row.update(phase_statistics(runs, grid.settle))
+        row.update(comfort_columns(runs))
         events = [f"phase {r.get('phase', 0.0):.3f}: {e}" if len(runs) > 1 else e for r in runs for e in r["events"]]
         row.update(runs=len(runs), windows=min(len(r["windows"]) for r in runs), event="; ".join(events),
                    wall_s=sum(r["wall_s"] for r in runs))

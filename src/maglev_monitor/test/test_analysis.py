@@ -26,6 +26,7 @@ from maglev_bag import BagWriter, TopicInfo, full_definition, qos  # noqa: E402
 from maglev_common import topics  # noqa: E402
 from maglev_common.arrays import doubles  # noqa: E402
 from maglev_monitor import analysis  # noqa: E402
+from maglev_monitor.comfort import record_comfort  # noqa: E402
 from maglev_monitor.config import load_config, with_timing  # noqa: E402
 from maglev_monitor.messages import layout_of  # noqa: E402
 from maglev_monitor.rolling import CDN_SOURCE  # noqa: E402
@@ -161,6 +162,22 @@ def test_summary_reports_peak_levels_and_the_live_match(recording, analysed) -> 
     assert [(c["source"], c["to"]) for c in report["alarm_changes"]] == changes
     assert all(c["text"] for c in report["alarm_changes"])
     assert report["live_monitor"]["matches"] is True and report["live_monitor"]["live_statuses"] == 3
+
+
+def test_summary_comfort_is_the_comfort_module_on_the_carbody_record(recording, analysed) -> None:
+    out, _ = analysed
+    report = json.loads((out / "summary.json").read_text())
+    accelerations = [frame[1] for frame in recording.frames]
+    column = list(accelerations[0].body_kinds).index("carbody")
+    vertical = np.array([m.vertical[column] for m in accelerations])
+    lateral = np.array([m.lateral[column] for m in accelerations])
+    expected = record_comfort("carbody", vertical, lateral, 1000.0)
+    comfort = report["comfort"]["carbody"]
+    assert list(report["comfort"]) == ["carbody"]
+    assert comfort["vertical_rms"] == pytest.approx(expected.vertical_overall, rel=1e-12)
+    assert comfort["lateral_rms"] == pytest.approx(expected.lateral_overall, rel=1e-12)
+    assert comfort["sperling_vertical"] == pytest.approx(expected.sperling_vertical, rel=1e-12)
+    assert comfort["band"] == expected.band and 0.0 < comfort["vertical_rms"] < 5.0
 
 
 def test_all_figures_written_and_non_empty(analysed) -> None:

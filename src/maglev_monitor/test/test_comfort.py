@@ -92,7 +92,8 @@ def test_whole_run_rms_and_band() -> None:
 
 
 @pytest.mark.parametrize(("value", "band"), [
-    (0.2, "not uncomfortable"), (0.4, "a little uncomfortable"), (0.55, "a little uncomfortable to fairly uncomfortable"),
+    (0.2, "not uncomfortable"), (0.4, "a little uncomfortable"),
+    (0.55, "a little uncomfortable to fairly uncomfortable"),
     (0.9, "fairly uncomfortable to uncomfortable"), (1.4, "uncomfortable to very uncomfortable"),
     (2.2, "very uncomfortable to extremely uncomfortable"), (3.0, "extremely uncomfortable"),
     (math.nan, "not available")])
