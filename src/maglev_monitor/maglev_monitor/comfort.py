@@ -187,8 +187,8 @@ class WeightedRms:
         self._sum_squares += float(np.dot(y, y))
         self.count += y.size
         n = self._last.size
-        tail = y[-n:]
-        index = (self._head + np.arange(tail.size)) % n
+        tail = y[-n:]  # a block longer than the buffer: only its last n samples stay, at their own places
+        index = (self._head + y.size - tail.size + np.arange(tail.size)) % n
         self._last[index] = tail
         self._head = (self._head + y.size) % n
 

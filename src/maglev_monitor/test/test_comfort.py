@@ -73,6 +73,18 @@ def test_running_rms_of_a_sine_is_weight_times_amplitude_over_root_two(weighting
     assert series[-1] == pytest.approx(tracker.running, rel=1e-12)
 
 
+def test_running_rms_keeps_the_last_second_for_any_block_sizes() -> None:
+    x = np.random.default_rng(5).normal(size=7000)
+    reference = running_rms(weighted(WD, x, FS), FS)
+    tracker = WeightedRms(WD, FS)
+    done = 0
+    for size in (300, 2500, 7, 1800, 999, 1394):  # blocks shorter and longer than the 1 s buffer
+        tracker.push(x[done:done + size])
+        done += size
+        assert tracker.running == pytest.approx(reference[done - 1], rel=1e-9), done
+    assert tracker.overall == pytest.approx(math.sqrt(np.mean(weighted(WD, x, FS) ** 2)), rel=1e-12)
+
+
 def test_blocks_give_the_samples_of_one_call() -> None:
     x = np.random.default_rng(3).normal(size=5000)
     whole = weighted(WK, x, FS)
