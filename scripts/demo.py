@@ -87,6 +87,10 @@ def main(argv: list[str] | None = None) -> int:
     else:
         print(f"[demo] max CDN {peak['value']:.3f} ({peak['level']}) in the window ending at {peak['time_s']:.1f} s; "
               f"{len(changes)} CDN level changes")
+    for body, comfort in summary.get("comfort", {}).items():
+        print(f"[demo] ride comfort of the {body}: ISO 2631-1 weighted RMS {comfort['vertical_rms']:.3f} vertical, "
+              f"{comfort['lateral_rms']:.3f} lateral m/s^2 ({comfort['band']}); Sperling Wz "
+              f"{comfort['sperling_vertical']:.2f} / {comfort['sperling_lateral']:.2f}")
     print(f"[demo] bag:   {bag}")
     print(f"[demo] plots: {analysis} ({', '.join(sorted(p.name for p in analysis.glob('*.png')))})")
     return 0
