@@ -21,7 +21,8 @@ import numpy as np
 
 # columns of the per-control-point parameter matrix
 P_DELTA0, P_SIGN, P_C, P_N, P_MMF, P_GX, P_R, P_IMIN, P_IMAX, P_UMAX, P_W, P_X0, P_GAPMAX = range(13)
-N_PAR = 13
+P_LIN, P_I0 = 13, 14  # linearised twin: flag (> 0) and the operating current
+N_PAR = 15
 
 STATUS_OK, STATUS_CONTACT, STATUS_LOST, STATUS_NONFINITE = 0, 1, 2, 3
 
@@ -61,6 +62,23 @@ def _row_dot(data, ind, ptr, k, x):
     for p in range(ptr[k], ptr[k + 1]):
         acc += data[p] * x[ind[p]]
     return acc
+
+
+@_jit
+def _linear_force(par, k, delta, cur):
+    """Linearised twin: force about (i0, delta0); air path and MMF of the operating point.
+
+    F = F0 + dF/di (i - i0) + dF/ddelta (delta - delta0), so the coil's inductance and
+    gap coupling, computed from the returned air path and MMF, are constants.
+    """
+    c = par[k, P_C]
+    nt = par[k, P_N]
+    g0 = 2.0 * par[k, P_DELTA0] + par[k, P_GX]
+    a0 = nt * par[k, P_I0] + par[k, P_MMF]
+    f0 = c * a0 * a0 / (g0 * g0)
+    f = f0 + 2.0 * c * nt * a0 / (g0 * g0) * (cur - par[k, P_I0]) \
+        - 4.0 * f0 / g0 * (delta - par[k, P_DELTA0])
+    return f, f0, g0, a0
 
 
 @_jit
@@ -110,15 +128,23 @@ def rhs(t, y, u, out, work, n, m, minv, fpre, kmat, cmat, gmat, jmat, par, ipar,
         g = 2.0 * delta + par[k, P_GX]
         a = nt * cur + par[k, P_MMF]
         f = c * a * a / (g * g)
+        linear = par[k, P_LIN] > 0.0
+        if linear:
+            f, f0, g, a = _linear_force(par, k, delta, cur)
         fn = f
         fy = 0.0
         w = par[k, P_W]
         if w > 0.0:
             yl, _ = _track(tl, tls, tx0, tdx, rail, x)
             dy = _row_dot(jd, ji, jp, k, q) - wt * yl
-            at = math.atan(dy / delta)
-            fy = -f * (2.0 * delta / (math.pi * w)) * at
-            fn = f * (1.0 + 2.0 * delta / (math.pi * w) - 2.0 * dy / (math.pi * w) * at)
+            if linear:  # first-order terms of the arctan split at dy = 0, delta = delta0
+                fy = -f0 * 2.0 * dy / (math.pi * w)
+                fn = f * (1.0 + 2.0 * par[k, P_DELTA0] / (math.pi * w)) \
+                    + f0 * 2.0 * (delta - par[k, P_DELTA0]) / (math.pi * w)
+            else:
+                at = math.atan(dy / delta)
+                fy = -f * (2.0 * delta / (math.pi * w)) * at
+                fn = f * (1.0 + 2.0 * delta / (math.pi * w) - 2.0 * dy / (math.pi * w) * at)
         work[0, k] = delta
         work[1, k] = ddelta
         work[2, k] = fn

@@ -34,12 +34,19 @@ __all__ = ["SERIES", "RunResult", "run", "write_results"]
 
 SERIES = ("time", "gap", "gap_rate", "accel", "current", "voltage", "force", "force_lateral",
           "body_accel_z", "body_accel_y")
+MEASURED = ("gap", "gap_rate", "accel", "current", "body_accel_z", "body_accel_y")  # what sensors read
 _CHUNK_STEPS = 250
 
 
 @dataclass
 class RunResult:
-    """Time series (one row per recorded control step) and run facts."""
+    """Time series (one row per recorded control step) and run facts.
+
+    ``series`` holds what the sensors measured (what the controllers saw and the
+    simulator node publishes); ``truth`` the same keys with the true values of
+    the sensed quantities (``MEASURED``), the others shared. Without a
+    ``sensors`` block both are the same mapping.
+    """
 
     scenario: Scenario
     series: dict[str, np.ndarray]
@@ -50,6 +57,16 @@ class RunResult:
     bodies: list[str]
     nominal_current: np.ndarray
     extra: dict[str, Any] = field(default_factory=dict)
+    truth: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if not self.truth:
+            self.truth = self.series
+
+    @property
+    def measured(self) -> dict[str, np.ndarray]:
+        """What the sensors read (the same mapping as ``series``)."""
+        return self.series
 
     @property
     def real_time_factor(self) -> float:
@@ -95,24 +112,30 @@ def run(scenario: Scenario, *, mode: str = "fused", progress: TextIO | None = No
     every = scenario.record_every
     n_rec = (n_steps + every - 1) // every + 1
     rec = _allocate(n_rec, sim.n_cp, len(scenario.model.bodies))
+    # true values of the sensed quantities, when sensors make them differ from the readings
+    true_rec = None if sim.sensors is None else {k: np.zeros_like(rec[k]) for k in MEASURED}
     bar = _Progress(n_steps, progress)
     t0 = time.perf_counter()
-    if mode == "fused":
+    if mode == "fused" and sim.sensors is None:
         count = _run_fused(sim, scenario, n_steps, every, rec, bar)
     else:
-        count = _run_stepwise(sim, scenario, n_steps, every, rec, bar)
+        count = _run_stepwise(sim, scenario, n_steps, every, rec, bar, true_rec, bank=mode == "fused")
     # the final state (after the last step or the event) closes the record
     if count < n_rec:
-        _store(rec, count, sim.sample(), rec["voltage"][count - 1] if count else sim.nominal_voltage)
+        truth = sim.sample_truth()
+        _store(rec, count, sim.measure(truth), rec["voltage"][count - 1] if count else sim.nominal_voltage)
+        _store_truth(true_rec, count, truth)
         count += 1
     wall = time.perf_counter() - t0
     bar.show(n_steps)
     series = {k: v[:count] for k, v in rec.items()}
+    truth_series = {} if true_rec is None else {**series, **{k: v[:count] for k, v in true_rec.items()}}
     return RunResult(scenario=scenario, series=series, events=list(sim.events), wall_time=wall,
                      simulated_time=sim.time, layout=[c.to_dict() for c in sim.layout],
                      bodies=[b.name for b in scenario.model.bodies],
                      nominal_current=sim.i_static.copy(),
-                     extra={"pm_thickness": sim.coils.pm_thickness, "sc_current": sim.coils.sc_current})
+                     extra={"pm_thickness": sim.coils.pm_thickness, "sc_current": sim.coils.sc_current},
+                     truth=truth_series)
 
 
 def _run_fused(sim: Simulation, scenario: Scenario, n_steps: int, every: int,
@@ -129,17 +152,28 @@ def _run_fused(sim: Simulation, scenario: Scenario, n_steps: int, every: int,
 
 
 def _run_stepwise(sim: Simulation, scenario: Scenario, n_steps: int, every: int,
-                  rec: dict[str, np.ndarray], bar: _Progress) -> int:
-    controllers = make_controllers(sim.layout, scenario.gains)
+                  rec: dict[str, np.ndarray], bar: _Progress,
+                  true_rec: dict[str, np.ndarray] | None = None, bank: bool = False) -> int:
+    """sample -> controllers -> advance per step; ``bank``: the numpy bank instead of one
+    controller per point (same numbers), the fused mode's path when sensors are on."""
+    if bank:
+        pid_bank = make_bank(sim.layout, scenario.gains)
+    else:
+        controllers = make_controllers(sim.layout, scenario.gains)
     count = 0
     voltages = np.zeros(sim.n_cp)
     while sim.step < n_steps and not sim.finished:
-        frame = sim.sample()
-        for k, ctl in enumerate(controllers):
-            voltages[k] = ctl.update(float(frame.gap[k]), float(frame.gap_rate[k]),
-                                     float(frame.accel[k]), float(frame.current[k]))
+        truth = sim.sample_truth()
+        frame = sim.measure(truth)
+        if bank:
+            voltages = pid_bank.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
+        else:
+            for k, ctl in enumerate(controllers):
+                voltages[k] = ctl.update(float(frame.gap[k]), float(frame.gap_rate[k]),
+                                         float(frame.accel[k]), float(frame.current[k]))
         if frame.step % every == 0:
             _store(rec, count, frame, voltages)
+            _store_truth(true_rec, count, truth)
             count += 1
         sim.advance(voltages)
         if sim.step % _CHUNK_STEPS == 0:
@@ -155,12 +189,20 @@ def _store(rec: dict[str, np.ndarray], row: int, frame, voltages: np.ndarray) ->
     rec["voltage"][row] = voltages
 
 
+def _store_truth(true_rec: dict[str, np.ndarray] | None, row: int, truth) -> None:
+    if true_rec is not None:
+        for key in MEASURED:
+            true_rec[key][row] = getattr(truth, key)
+
+
 def write_results(result: RunResult, outdir: str | Path, plots: bool = True) -> list[Path]:
     """Write ``results.npz``, ``results.json`` and (optionally) PNG plots; return the paths."""
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
     npz = outdir / "results.npz"
-    np.savez_compressed(npz, **result.series)
+    truth = {} if result.truth is result.series else {
+        f"true_{k}": result.truth[k] for k in MEASURED}
+    np.savez_compressed(npz, **result.series, **truth)
     sc = result.scenario
     meta = {
         "format": "maglev_sim results 1",
@@ -188,6 +230,12 @@ def write_results(result: RunResult, outdir: str | Path, plots: bool = True) -> 
         "real_time_factor": result.real_time_factor,
         **result.extra,
     }
+    if sc.settings.sensors is not None:
+        meta["sensors"] = sc.settings.sensors.to_dict()
+        meta["true_series"] = [f"true_{k}" for k in MEASURED]
+    if sc.settings.linearised:
+        meta["model"] = "linearised"
+
     side = outdir / "results.json"
     side.write_text(json.dumps(meta, indent=2) + "\n", encoding="utf-8")
     paths = [npz, side]

@@ -17,6 +17,13 @@
     track_dx: 0.05               # m, track table resolution
     track_fade_in: 0.5           # s, irregularities ramp in over this time (default 0.5)
     track: {components: [...]}   # see maglev_sim.track; absent = smooth
+    model: nonlinear             # nonlinear | linearised (magnet force and coil linearised at
+                                 # the operating point, no converter limits: the linear twin)
+    sensors:                     # optional: sensors as measured (see maglev_sim.sensors); absent = ideal
+      seed: 0                    # integer >= 0, seeds every sensor's own noise stream
+      gap: {noise: 20.0e-6, resolution: 2.0e-6, bias: 0.0, bias_std: 0.0}
+      accel: {noise_density: 9.8e-4, bandwidth: 500.0, bias_std: 0.02}
+      ...                        # gap_rate, current, body_accel likewise
     output: {record_every: 1, plots: true}
 
 Everything is validated before any simulation runs or any file is written;
@@ -33,11 +40,14 @@ from maglev_common.validation import ConfigError, Fields, load_yaml_file, parse_
 from maglev_control.gains import KINDS, GainSet, load_gains, parse_gain_block
 
 from .magnets import MAGNET_TYPES, build_coils
+from .sensors import parse_sensors
 from .simulation import SimulationSettings
 from .track import TrackError, load_track
 from .vehicle import VehicleModel, load_vehicle
 
-__all__ = ["Scenario", "load_scenario", "parse_scenario"]
+__all__ = ["MODELS", "Scenario", "load_scenario", "parse_scenario"]
+
+MODELS = ("nonlinear", "linearised")
 
 
 @dataclass(frozen=True)
@@ -101,7 +111,9 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = No
         substeps=substeps, track=track, track_dx=track_dx,
         track_fade_in=f.number("track_fade_in", 0.5, nonnegative=True),
         gap_max_factor=f.number("gap_max_factor", 3.0, positive=True),
-        initial_drop=f.number("initial_drop", 0.0))
+        initial_drop=f.number("initial_drop", 0.0),
+        linearised=f.choice("model", MODELS, "nonlinear") == "linearised",
+        sensors=parse_sensors(f))
     out = f.sub("output", {})
     record_every = out.integer("record_every", 1, minimum=1)
     plots = out.boolean("plots", True)

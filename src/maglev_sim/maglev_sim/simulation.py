@@ -25,6 +25,7 @@ import numpy as np
 
 from . import kernel
 from .magnets import CoilParameters, build_coils, current_for_force
+from .sensors import SensorModel
 from .track import TrackTable
 from .vehicle import VehicleModel
 
@@ -54,6 +55,8 @@ class SimulationSettings:
     gap_max_factor: float = 3.0  # gap above factor * nominal = levitation lost
     initial_drop: float = 0.0  # m, rigid downward offset of the whole vehicle at t = 0
     mechanical_only: bool = False  # switch magnet forces off (matrix checks)
+    linearised: bool = False  # twin: magnet force and coil linearised at the operating point
+    sensors: Any = None  # maglev_sim.sensors.SensorConfig or None (ideal sensors)
 
 
 @dataclass(frozen=True)
@@ -168,8 +171,13 @@ def _track_tuple(table, fade: float = 0.0) -> tuple:
 
 def build_system(model: VehicleModel, coils: CoilParameters, *, speed: float, table,
                  gap_max_factor: float, damping: bool = True,
-                 magnets_on: bool = True, fade: float = 0.0) -> _System:
-    """Kernel arrays for ``model`` with ``coils`` on ``table`` at ``speed``."""
+                 magnets_on: bool = True, fade: float = 0.0,
+                 operating_current: np.ndarray | None = None) -> _System:
+    """Kernel arrays for ``model`` with ``coils`` on ``table`` at ``speed``.
+
+    With ``operating_current`` the magnets are the linearised twin about it and
+    the nominal gaps, without the converter's voltage and current limits.
+    """
     m = model.n_cp
     par = np.zeros((m, kernel.N_PAR))
     par[:, kernel.P_DELTA0] = coils.nominal_gap
@@ -185,6 +193,10 @@ def build_system(model: VehicleModel, coils: CoilParameters, *, speed: float, ta
     par[:, kernel.P_W] = coils.pole_width
     par[:, kernel.P_X0] = model.cp_array("x")
     par[:, kernel.P_GAPMAX] = gap_max_factor * coils.nominal_gap
+    if operating_current is not None:
+        par[:, kernel.P_LIN] = 1.0
+        par[:, kernel.P_I0] = operating_current
+        par[:, kernel.P_IMIN], par[:, kernel.P_IMAX], par[:, kernel.P_UMAX] = -np.inf, np.inf, np.inf
     ipar = np.stack([model.track_channel, model.cp_array("rail")], axis=1).astype(np.int64)
     # guidance bias forces are carried by preloaded primary springs
     f_bias = coils.c * (coils.turns * coils.bias_current) ** 2 / (2.0 * coils.nominal_gap) ** 2
@@ -267,13 +279,19 @@ class Simulation:
                                    gap_max_factor=settings.gap_max_factor,
                                    damping=not settings.mechanical_only,
                                    magnets_on=not settings.mechanical_only,
-                                   fade=settings.track_fade_in)
+                                   fade=settings.track_fade_in, operating_current=self._operating_current())
         self.layout = [self._layout(cp.id) for cp in model.control_points]
+        self.sensors = None if settings.sensors is None else SensorModel(
+            settings.sensors, self.layout, len(model.bodies), self.control_period)
         self._smat = kernel.csr(model.sensor_rows)
         self.nominal_voltage = self.coils.resistance * self.i_static
         self.reset()
 
     # -------------------------------------------------------------- set-up
+    def _operating_current(self) -> np.ndarray | None:
+        """The linearised twin's operating currents (static equilibrium), None for the full model."""
+        return self.i_static if self.settings.linearised else None
+
     def _table(self):
         track = self.settings.track
         xs = self.model.cp_array("x")
@@ -310,6 +328,8 @@ class Simulation:
         self.finished = False
         self.events: list[Event] = []
         self._deriv, self._work = evaluate(self.system, self.y, self.nominal_voltage, 0.0)
+        if self.sensors is not None:
+            self.sensors.reset()
 
     # -------------------------------------------------------------- stepping
     @property
@@ -323,7 +343,18 @@ class Simulation:
         return self.model.n_cp
 
     def sample(self) -> SensorFrame:
-        """Sensor frame of the current state (no side effects)."""
+        """Sensor frame of the current state as the sensors read it (the truth without ``sensors``).
+
+        The readings of a step are a function of the step alone: sampling twice gives the same frame.
+        """
+        return self.measure(self.sample_truth())
+
+    def measure(self, truth: SensorFrame) -> SensorFrame:
+        """What the sensors read of the true frame ``truth`` (``truth`` itself without sensors)."""
+        return truth if self.sensors is None else self.sensors.measure(truth)
+
+    def sample_truth(self) -> SensorFrame:
+        """True sensor frame of the current state (no side effects)."""
         n, m = self.model.n_dof, self.model.n_cp
         accel = np.empty(m)
         body = np.empty(2 * len(self.model.bodies))
@@ -375,6 +406,8 @@ class Simulation:
         """
         if self.finished:
             raise RuntimeError("simulation already ended")
+        if self.sensors is not None:
+            raise RuntimeError("the compiled loop feeds the controllers the truth: with sensors use sample/advance")
         pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
                bank.imax, bank.r, bank.kc, bank.umax)
         status, k, steps, done, nrec = kernel.run_loop(
@@ -400,7 +433,8 @@ class Simulation:
         """Linearised plant ``dy/dt = A dy + B du`` about the static equilibrium (smooth track)."""
         system = build_system(self.model, self.coils, speed=0.0, table=smooth_table(),
                               gap_max_factor=1e9, damping=not self.settings.mechanical_only,
-                              magnets_on=not self.settings.mechanical_only)
+                              magnets_on=not self.settings.mechanical_only,
+                              operating_current=self._operating_current())
         y0 = np.concatenate([self.q_static, np.zeros(self.model.n_dof), self.i_static])
         u0 = self.nominal_voltage
         size = y0.size
