@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import signal
 import textwrap
+from importlib import resources
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +68,39 @@ def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario
     assert len(distributed["time"]) == steps
     for key in COMPARED:
         assert relative_difference(distributed[key], expected.series[key][:steps]) <= 1e-9, key
+
+
+SENSORS_BLOCK = """
+sensors:
+  seed: 5
+  gap: {}
+  gap_rate: {}
+  accel: {}
+  current: {}
+  body_accel: {}
+"""
+
+
+@pytest.mark.quick
+def test_lockstep_over_dds_with_sensors_equals_in_process_run(start, tmp_path: Path) -> None:
+    """The simulator publishes what the sensors read; the controllers answer the readings; same numbers."""
+    scenario = tmp_path / "ls20_with_sensors.yaml"
+    packaged = resources.files("maglev_sim") / "scenarios" / f"{LS20}.yaml"
+    scenario.write_text(packaged.read_text(encoding="utf-8") + SENSORS_BLOCK)
+    duration = 1.0
+    containers(start, 1)
+    record = tmp_path / "distributed.npz"
+    simulator = start(*simulator_command(str(scenario), duration, f"record_path:={record}"))
+    assert simulator.wait(timeout=180) == 0, simulator.output
+    distributed = np.load(record)
+    expected = reference(str(scenario), duration)
+    steps = int(round(duration / 1e-3))
+    assert len(distributed["time"]) == steps
+    for key in COMPARED:
+        assert relative_difference(distributed[key], expected.series[key][:steps]) <= 1e-9, key
+    # and what was published is the readings, not the truth
+    for key in ("gap", "current", "body_accel_z"):
+        assert np.abs(distributed[key] - expected.truth[key][:steps]).max() > 0.0, key
 
 
 def parameter_client(ros: RosTestNode, node_name: str):
