@@ -185,7 +185,9 @@ class SimulatorNode(Node):
         self.get_logger().info(
             f"{self.scenario.name}: {self.scenario.model.name}, {self.sim.n_cp} control points, "
             f"{self.scenario.settings.speed * 3.6:g} km/h, {self.n_steps} steps of "
-            f"{self.sim.control_period * 1e3:g} ms, {self.mode}")
+            f"{self.sim.control_period * 1e3:g} ms, {self.mode}"
+            + (", linearised twin" if self.scenario.settings.linearised else "")
+            + (", sensors as measured" if self.sim.sensors is not None else ""))
         self.progress_steps = max(1, round(float(self.get_parameter("progress_period").value)
                                            / self.sim.control_period))
         self.awaited_readers = self._awaited_readers()

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.optimize import linear_sum_assignment
 from simtools import scenario_from
 
+from maglev_common.validation import ConfigError
 from maglev_sim.runner import run
 from maglev_sim.simulation import Simulation
 from maglev_sim.stability import closed_loop_matrices
@@ -61,3 +63,10 @@ def test_twin_and_full_model_have_the_same_closed_loop_eigenvalues() -> None:
             distance = np.abs(full[:, None] - twin[None, :])
             rows, cols = linear_sum_assignment(distance)  # pair them up one to one
             assert distance[rows, cols].max() <= 1e-6 * np.abs(full).max(), vehicle
+
+
+def test_model_key_is_validated() -> None:
+    with pytest.raises(ConfigError) as error:
+        scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 0.1, "model": "linear"})
+    assert error.value.field == "model" and "linearised" in error.value.reason
+    assert scenario(0.0).settings.linearised and not scenario(0.0, "nonlinear").settings.linearised
