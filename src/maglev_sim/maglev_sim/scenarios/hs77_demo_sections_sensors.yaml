@@ -1,0 +1,35 @@
+description: >
+  The demo (hs77_demo_sections: hs77 at 600 km/h, 3 mm waves of 80 m from 800
+  to 1600 m and of 140 m from 2500 to 3200 m) read through realistic sensors.
+  Measured in-process with the demo's monitor (4 s windows): the sensor noise,
+  fed back through the controllers, makes every body vibrate randomly, and
+  the DN of that linear random vibration reads CDN 0.23-0.27 on the smooth
+  track too (CRITICAL throughout): a yardstick for alarms that must not fire on it.
+vehicle: hs77
+magnet_type: ems
+speed_kmh: 600.0
+duration: 22.0
+track:
+  components:
+    - {type: harmonic, direction: vertical, wavelength: 80.0, amplitude: 0.003, start: 800.0, end: 1600.0}
+    - {type: harmonic, direction: vertical, wavelength: 140.0, amplitude: 0.003, start: 2500.0, end: 3200.0}
+# Sensors as measured: the controllers and the monitor read these, not the truth
+# (SI units; g = 9.80665 m/s^2). Values from real sensor classes:
+sensors:
+  seed: 1
+  # eddy-current / inductive gap sensor of EMS levitation: white noise of tens
+  # of micrometres, a resolution of a few
+  gap: {noise: 20.0e-6, resolution: 2.0e-6}
+  # the gap electronics' rate channel (filtered derivative of the gap signal,
+  # about 100 Hz): some mm/s
+  gap_rate: {noise: 3.0e-3}
+  # MEMS accelerometer at the magnet: 100 ug/sqrt(Hz) over the 500 Hz Nyquist
+  # band (0.022 m/s^2 RMS), 16 bits over +-2 g, 2 mg zero-g offset left after
+  # calibration (a per-sensor random constant)
+  accel: {noise_density: 9.8e-4, resolution: 6.0e-4, bias_std: 0.02}
+  # closed-loop Hall current transducer (LEM class): noise 0.5 % of the
+  # converter range, 12-bit converter (both per point from its range: 0.35 A
+  # and 17 mA for a 70 A levitation coil)
+  current: {}
+  # the bodies' accelerometers the monitor reads: the same MEMS class
+  body_accel: {noise_density: 9.8e-4, resolution: 6.0e-4, bias_std: 0.02}
