@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 from types import SimpleNamespace
@@ -11,7 +12,8 @@ import pytest
 from simtools import scenario_from
 
 from maglev_common.validation import ConfigError, Fields
-from maglev_sim.runner import MEASURED, run
+from maglev_sim.runner import MEASURED, run, write_results
+from maglev_sim.scenario import load_scenario
 from maglev_sim.sensors import G, SensorModel, parse_sensors
 from maglev_sim.simulation import SensorFrame, Simulation
 
@@ -126,7 +128,7 @@ BASE = {"vehicle": "ls20", "speed_kmh": 80.0, "duration": 0.4, "track_fade_in": 
 REALISTIC = {"seed": 11, "gap": {}, "gap_rate": {}, "accel": {}, "current": {}, "body_accel": {}}
 
 
-def test_runs_with_sensors_are_reproducible_and_fused_equals_stepwise() -> None:
+def test_runs_with_sensors_are_reproducible_and_fused_equals_stepwise(tmp_path) -> None:
     sc = scenario_from({**BASE, "sensors": REALISTIC})
     a, b = run(sc, mode="fused"), run(sc, mode="stepwise")
     for key in a.series:
@@ -138,6 +140,17 @@ def test_runs_with_sensors_are_reproducible_and_fused_equals_stepwise() -> None:
     np.testing.assert_array_equal(a.series["force"], a.truth["force"])
     other = run(replace(sc, settings=replace(sc.settings, sensors=replace(sc.settings.sensors, seed=12))))
     assert not np.array_equal(other.series["gap"], a.series["gap"])
+    write_results(a, tmp_path, plots=False)
+    saved = np.load(tmp_path / "results.npz")
+    np.testing.assert_array_equal(saved["true_gap"], a.truth["gap"])
+    np.testing.assert_array_equal(saved["gap"], a.series["gap"])
+    assert json.loads((tmp_path / "results.json").read_text())["sensors"]["seed"] == 11
+
+
+def test_packaged_demo_with_sensors_configures_every_kind() -> None:
+    config = load_scenario("hs77_demo_sections_sensors").settings.sensors
+    assert set(config.kinds) == {"gap", "gap_rate", "accel", "current", "body_accel"}
+    assert config.kinds["gap"].noise == 20e-6 and load_scenario("hs77_demo_sections").settings.sensors is None
 
 
 def test_without_effective_sensors_a_run_is_bit_identical() -> None:
