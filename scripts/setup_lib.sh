@@ -1,0 +1,97 @@
+# Step runner of scripts/setup.sh, sourced (kept apart so tests can drive it
+# with fake steps). A step prints one line on the terminal with its time; what
+# its tools print goes to a log file, shown only when the step fails.
+#   setup_log_open DIR        start a log file DIR/setup-<UTC time>.log
+#   run_step I LABEL CURRENT ACTION
+# CURRENT and ACTION are commands (usually function names). CURRENT succeeds
+# when the step's inputs are unchanged: the step is skipped. Otherwise ACTION
+# runs in a subshell under `set -euo pipefail`, its output appended to the log.
+# Call run_step as a plain command, not inside `if` or `cmd || ...`: bash
+# ignores `set -e` in everything such a context runs, so a failing command in
+# ACTION would not stop it.
+# Settings (environment): SETUP_TOTAL (steps shown as I/N), SETUP_VERBOSE=1
+# (tools' output on the terminal too), SETUP_TAIL_LINES (log lines shown on a
+# failure, 30), SETUP_DOT_SECONDS (a dot per this many seconds of a running
+# step, 10).
+
+SETUP_TOTAL="${SETUP_TOTAL:-?}"
+SETUP_VERBOSE="${SETUP_VERBOSE:-0}"
+SETUP_TAIL_LINES="${SETUP_TAIL_LINES:-30}"
+SETUP_DOT_SECONDS="${SETUP_DOT_SECONDS:-10}"
+SETUP_LOG="${SETUP_LOG:-/dev/null}"
+SETUP_KEEP_LOGS="${SETUP_KEEP_LOGS:-10}"
+
+# Microseconds since the epoch (bash 5's clock, no process started).
+_setup_now_us() { local now="${EPOCHREALTIME/[.,]/}"; printf '%s' "$((10#$now))"; }
+
+# Seconds since START_US, with one decimal: "41.2 s".
+_setup_elapsed() {
+  local tenths=$(( ($(_setup_now_us) - $1 + 50000) / 100000 ))
+  printf '%d.%d s' "$((tenths / 10))" "$((tenths % 10))"
+}
+
+# Creates the log file and drops all but the newest SETUP_KEEP_LOGS of DIR.
+setup_log_open() {
+  local dir="$1" old
+  mkdir -p "$dir"
+  SETUP_LOG="$dir/setup-$(date -u +%Y%m%d-%H%M%S)-$$.log"
+  : > "$SETUP_LOG"
+  # Names sort by time; the newest are kept.
+  while IFS= read -r old; do rm -f -- "$old"; done \
+    < <(find "$dir" -maxdepth 1 -name 'setup-*.log' -print | sort -r | tail -n "+$((SETUP_KEEP_LOGS + 1))")
+}
+
+# Runs ACTION in the background (output to the log, or to the log and the
+# terminal when verbose) and prints a dot per SETUP_DOT_SECONDS while it runs.
+# Leaves ACTION's exit status in _SETUP_STATUS and returns 0: a caller's
+# `|| ...` would switch `set -e` off inside ACTION.
+_setup_run_action() {
+  local pid ticks=0 per_dot=$(( SETUP_DOT_SECONDS * 4 ))
+  _SETUP_STATUS=0
+  if [[ "$SETUP_VERBOSE" == 1 ]]; then
+    ( set -euo pipefail; "$@" ) 2>&1 </dev/null | tee -a "$SETUP_LOG" &
+    wait "$!" || _SETUP_STATUS=$?
+    return 0
+  fi
+  ( set -euo pipefail; "$@" ) >>"$SETUP_LOG" 2>&1 </dev/null &
+  pid=$!
+  while kill -0 "$pid" 2>/dev/null; do
+    sleep 0.25
+    ticks=$((ticks + 1))
+    if (( ticks % per_dot == 0 )); then printf '.'; fi
+  done
+  wait "$pid" || _SETUP_STATUS=$?
+  return 0
+}
+
+# run_step I LABEL CURRENT ACTION: see the top of this file.
+run_step() {
+  local index="$1" label="$2" current="$3" start status
+  shift 3
+  start="$(_setup_now_us)"
+  local line="[setup $index/$SETUP_TOTAL] $label"
+  printf '\n==== %s (%s)\n' "$line" "$(date -u +%H:%M:%S)" >>"$SETUP_LOG"
+  if "$current" >>"$SETUP_LOG" 2>&1 </dev/null; then
+    printf '%s ... up to date, %s\n' "$line" "$(_setup_elapsed "$start")"
+    echo "(up to date, skipped)" >>"$SETUP_LOG"
+    return 0
+  fi
+  if [[ "$SETUP_VERBOSE" == 1 ]]; then printf '%s\n' "$line"; else printf '%s ...' "$line"; fi
+  _setup_run_action "$@"
+  status="$_SETUP_STATUS"
+  if [[ "$SETUP_VERBOSE" == 1 ]]; then printf '%s ...' "$line"; fi
+  if (( status == 0 )); then
+    printf ' %s\n' "$(_setup_elapsed "$start")"
+    return 0
+  fi
+  printf ' FAILED after %s (exit %s)\n' "$(_setup_elapsed "$start")" "$status"
+  {
+    if [[ "$SETUP_VERBOSE" != 1 ]]; then
+      printf '[setup] the last %s lines of the log:\n' "$SETUP_TAIL_LINES"
+      tail -n "$SETUP_TAIL_LINES" "$SETUP_LOG" | sed 's/^/  | /'
+    fi
+    printf '[setup] full log: %s\n' "$SETUP_LOG"
+    printf '[setup] fix it and run the command again: finished steps are skipped.\n'
+  } >&2
+  return "$status"
+}
