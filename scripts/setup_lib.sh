@@ -5,7 +5,8 @@
 #   run_step I LABEL CURRENT ACTION
 # CURRENT and ACTION are commands (usually function names). CURRENT succeeds
 # when the step's inputs are unchanged: the step is skipped. Otherwise ACTION
-# runs in a subshell under `set -euo pipefail`, its output appended to the log.
+# runs in a subshell under `set -euo pipefail`, its output appended to the log;
+# run_step returns its exit status.
 # Call run_step as a plain command, not inside `if` or `cmd || ...`: bash
 # ignores `set -e` in everything such a context runs, so a failing command in
 # ACTION would not stop it.
@@ -41,26 +42,40 @@ setup_log_open() {
     < <(find "$dir" -maxdepth 1 -name 'setup-*.log' -print | sort -r | tail -n "+$((SETUP_KEEP_LOGS + 1))")
 }
 
-# Runs ACTION in the background (output to the log, or to the log and the
-# terminal when verbose) and prints a dot per SETUP_DOT_SECONDS while it runs.
-# Leaves ACTION's exit status in _SETUP_STATUS and returns 0: a caller's
-# `|| ...` would switch `set -e` off inside ACTION.
-_setup_run_action() {
-  local pid ticks=0 per_dot=$(( SETUP_DOT_SECONDS * 4 ))
-  _SETUP_STATUS=0
-  if [[ "$SETUP_VERBOSE" == 1 ]]; then
-    ( set -euo pipefail; "$@" ) 2>&1 </dev/null | tee -a "$SETUP_LOG" &
-    wait "$!" || _SETUP_STATUS=$?
-    return 0
-  fi
-  ( set -euo pipefail; "$@" ) >>"$SETUP_LOG" 2>&1 </dev/null &
-  pid=$!
-  while kill -0 "$pid" 2>/dev/null; do
-    sleep 0.25
-    ticks=$((ticks + 1))
-    if (( ticks % per_dot == 0 )); then printf '.'; fi
+# Prints a dot per SETUP_DOT_SECONDS until killed, or until process PARENT is
+# gone (a Ctrl-C ends the set-up, not this background loop).
+_setup_dots() {
+  local parent="$1" start dots=0 due
+  start="$(_setup_now_us)"
+  while sleep 0.25 </dev/null >/dev/null 2>&1 && kill -0 "$parent" 2>/dev/null; do
+    # from the clock, not from the polls: a loaded machine polls less often
+    due=$(( ($(_setup_now_us) - start) / (SETUP_DOT_SECONDS * 1000000) ))
+    while (( dots < due )); do printf '.'; dots=$((dots + 1)); done
   done
-  wait "$pid" || _SETUP_STATUS=$?
+}
+
+# Runs ACTION in the foreground (so a Ctrl-C stops it), its output to the log
+# (and to the terminal when verbose), with dots from a background loop.
+# Leaves ACTION's exit status in _SETUP_STATUS. `set -e` is switched off only
+# around the subshell, which switches it on for ACTION: catching the status
+# with `|| ...` instead would make bash ignore `set -e` inside ACTION.
+_setup_run_action() {
+  local errexit=0 dots
+  if [[ $- == *e* ]]; then errexit=1; fi
+  if [[ "$SETUP_VERBOSE" == 1 ]]; then
+    set +e
+    ( set -euo pipefail; "$@" ) 2>&1 </dev/null | tee -a "$SETUP_LOG"
+    _SETUP_STATUS="${PIPESTATUS[0]}"
+  else
+    _setup_dots "$BASHPID" &
+    dots=$!
+    set +e
+    ( set -euo pipefail; "$@" ) >>"$SETUP_LOG" 2>&1 </dev/null
+    _SETUP_STATUS=$?
+    kill "$dots" 2>/dev/null
+    wait "$dots" 2>/dev/null
+  fi
+  if (( errexit )); then set -e; fi
   return 0
 }
 
