@@ -1,7 +1,7 @@
 # Step runner of scripts/setup.sh, sourced (kept apart so tests can drive it
 # with fake steps). A step prints one line on the terminal with its time; what
 # its tools print goes to a log file, shown only when the step fails.
-#   setup_log_open DIR        start a log file DIR/setup-<UTC time>.log
+#   setup_log_open DIR        start a log file DIR/setup-<UTC time>-<pid>.log
 #   run_step I LABEL CURRENT ACTION
 # CURRENT and ACTION are commands (usually function names). CURRENT succeeds
 # when the step's inputs are unchanged: the step is skipped. Otherwise ACTION
