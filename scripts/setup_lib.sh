@@ -42,15 +42,20 @@ setup_log_open() {
     < <(find "$dir" -maxdepth 1 -name 'setup-*.log' -print | sort -r | tail -n "+$((SETUP_KEEP_LOGS + 1))")
 }
 
-# Prints a dot per SETUP_DOT_SECONDS until killed, or until process PARENT is
-# gone (a Ctrl-C ends the set-up, not this background loop).
+# Prints a dot per SETUP_DOT_SECONDS until sent SIGTERM (then it prints the
+# dots due so far and ends), or until process PARENT is gone (a Ctrl-C ends
+# the set-up, not this background loop).
 _setup_dots() {
-  local parent="$1" start dots=0 due
+  local parent="$1" start dots=0
   start="$(_setup_now_us)"
-  while sleep 0.25 </dev/null >/dev/null 2>&1 && kill -0 "$parent" 2>/dev/null; do
+  _setup_due_dots() {
     # from the clock, not from the polls: a loaded machine polls less often
-    due=$(( ($(_setup_now_us) - start) / (SETUP_DOT_SECONDS * 1000000) ))
+    local due=$(( ($(_setup_now_us) - start) / (SETUP_DOT_SECONDS * 1000000) ))
     while (( dots < due )); do printf '.'; dots=$((dots + 1)); done
+  }
+  trap '_setup_due_dots; exit 0' TERM
+  while sleep 0.25 </dev/null >/dev/null 2>&1 && kill -0 "$parent" 2>/dev/null; do
+    _setup_due_dots
   done
 }
 
