@@ -48,6 +48,7 @@ import os
 import tempfile
 import threading
 import time
+from collections import deque
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
@@ -63,11 +64,13 @@ from maglev_bag import qos
 from maglev_bag.errors import BagError
 from maglev_bag.reader import BagMessage, BagReader
 from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class
+from maglev_bag_interfaces.srv import IsPaused, Pause, Resume, TogglePaused
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 
 BEST_EFFORT_DEPTH = 1000  # samples a best-effort writer keeps (reliable ones keep all until acknowledged)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 MATCH_POLL = 0.02  # s between looks at the publishers' matched subscriptions
+PAUSE_POLL = 0.05  # s a wait for the next message sleeps at most, so a pause takes effect at once
 DEFAULT_ACKED_TIMEOUT_MS = 10_000  # how long the player waits without any acknowledgement before giving up
 # Messages a reliable publisher may publish before playback waits for their acknowledgement. Measured
 # (2 cores, a Python subscriber, 20 000 messages --fast): 50: 1700-2700 msg/s, 100: 1400-2400,
@@ -95,6 +98,7 @@ WRITER_PROFILE = f"""<?xml version="1.0" encoding="UTF-8"?>
   </profiles>
 </dds>
 """
+RESUME_TYPE = "maglev_bag_interfaces/srv/Resume"
 ADVICE = ("a subscriber is stuck or gone; if it is only slow, raise --wait-for-all-acked "
           "(ms without any acknowledgement) or give 0 to wait as long as it takes")
 
@@ -135,6 +139,11 @@ class Player(Node):
         self._delay = float(declare(self, "delay", 0.0, lambda v: v >= 0, "must be >= 0 s"))
         clock_hz = float(declare(self, "clock", 0.0, lambda v: v >= 0, "must be >= 0 Hz (0: no /clock)"))
         self._wait_for_subscribers = bool(declare(self, "wait_for_subscribers", False))
+        duration = float(declare(self, "playback_duration", -1.0))  # rosbag2's: negative = the whole bag
+        self._duration_ns = int(duration * 1e9) if duration >= 0 else None
+        self._playing = threading.Event()
+        if not bool(declare(self, "start_paused", False)):
+            self._playing.set()
         self._acked_timeout_ms = int(declare(
             self, "wait_acked_timeout", DEFAULT_ACKED_TIMEOUT_MS, lambda v: v >= -1,
             "must be >= -1 ms without acknowledgement (-1: do not wait at the end, 0: wait as long as it takes)"))
@@ -155,8 +164,39 @@ class Player(Node):
         self._announced: set[str] = set()
         self._held_back = False
         self.played = 0
+        self._add_services()
+        if not self._playing.is_set():
+            self.get_logger().info(f"Playback paused at start; resume it with `ros2 service call "
+                                   f"{self.get_fully_qualified_name()}/resume {RESUME_TYPE}`")
         self._thread = threading.Thread(target=self._run, name="playback", daemon=True)
         self._thread.start()
+
+    def _add_services(self) -> None:
+        """rosbag2's pause/resume/toggle_paused/is_paused services, under the node's name."""
+        def pause(_request: object, response: object) -> object:
+            self._set_playing(False)
+            return response
+
+        def resume(_request: object, response: object) -> object:
+            self._set_playing(True)
+            return response
+
+        def toggle(_request: object, response: object) -> object:
+            self._set_playing(not self._playing.is_set())
+            return response
+
+        def is_paused(_request: object, response: IsPaused.Response) -> IsPaused.Response:
+            response.paused = not self._playing.is_set()
+            return response
+
+        for kind, name, handler in ((Pause, "pause", pause), (Resume, "resume", resume),
+                                    (TogglePaused, "toggle_paused", toggle), (IsPaused, "is_paused", is_paused)):
+            self.create_service(kind, f"~/{name}", handler)
+
+    def _set_playing(self, playing: bool) -> None:
+        if playing != self._playing.is_set():
+            (self._playing.set if playing else self._playing.clear)()
+            self.get_logger().info("Playback resumed" if playing else "Playback paused")
 
     def _select(self, wanted: list[str]) -> list[str]:
         recorded = self._reader.topics
@@ -274,25 +314,66 @@ class Player(Node):
 
     def _play_once(self) -> None:
         start_ns = self._reader.metadata.starting_time_ns + self._offset_ns
-        wall_start = time.monotonic()
-        self._next_clock = wall_start
+        end_ns = start_ns + self._duration_ns if self._duration_ns is not None else math.inf
+        self._wall_start = time.monotonic()
+        self._next_clock = self._wall_start
+        if not self._hold_while_paused():
+            return
+        for message in self._latched_before(start_ns):
+            if not self._publish(message):
+                return
         for message in self._reader.messages(self._replayed, start_ns):
-            target = wall_start + (message.timestamp_ns - start_ns) / 1e9 / self._rate
-            if not self._wait_until(target, start_ns, wall_start) or not self._publish(message):
+            if message.timestamp_ns > end_ns:
+                return
+            if not self._wait_until((message.timestamp_ns - start_ns) / 1e9 / self._rate, start_ns) \
+                    or not self._publish(message):
                 return
 
-    def _wait_until(self, target: float, start_ns: int, wall_start: float) -> bool:
-        """Sleep until ``target`` (unless fast), ticking /clock meanwhile; False once stopped."""
+    def _latched_before(self, start_ns: int) -> list[BagMessage]:
+        """The latched topics' last messages (up to their depth) before ``start_ns``, oldest first.
+
+        A transient-local topic's last message holds from then on (a layout, an
+        alarm level): playback from an offset delivers it first, as the recording
+        network would have to a subscriber that joined at that moment.
+        """
+        if not self._offset_ns:
+            return []
+        kept: dict[str, deque[BagMessage]] = {}
+        for topic in self._replayed:
+            offered = self._reader.topics[topic].offered_qos_profiles
+            if qos.all_have(offered, "durability", "transient_local"):
+                kept[topic] = deque(maxlen=max(1, *(int(p.get("depth") or 0) for p in offered)))
+        for message in self._reader.messages(list(kept), None) if kept else []:
+            if message.timestamp_ns >= start_ns:
+                break
+            kept[message.topic].append(message)
+        return sorted((m for queue in kept.values() for m in queue), key=lambda m: m.timestamp_ns)
+
+    def _hold_while_paused(self) -> bool:
+        """Wait while paused, moving the playback's wall-clock origin on by the pause; False once stopped."""
+        if self._playing.is_set():
+            return not self._stop.is_set()
+        began = time.monotonic()
+        while not self._playing.wait(MATCH_POLL):
+            if self._stop.is_set():
+                return False
+        self._wall_start += time.monotonic() - began
+        return not self._stop.is_set()
+
+    def _wait_until(self, offset: float, start_ns: int) -> bool:
+        """Sleep until ``offset`` s of playback (unless fast or paused), ticking /clock; False once stopped."""
         while True:
-            now = time.monotonic()
+            if not self._hold_while_paused():
+                return False
+            now, target = time.monotonic(), self._wall_start + offset
             if self._clock is not None and now >= self._next_clock:
-                bag_ns = start_ns + int((now - wall_start) * self._rate * 1e9)
+                bag_ns = start_ns + int((now - self._wall_start) * self._rate * 1e9)
                 self._clock.publish(Clock(clock=_time_msg(bag_ns)))
                 self._next_clock = max(self._next_clock + self._clock_period, now)
             if self._fast or now >= target:
                 return not self._stop.is_set()
             wake = min(target, self._next_clock) if self._clock is not None else target
-            if self._stop.wait(max(0.0, wake - now)):
+            if self._stop.wait(min(max(0.0, wake - now), PAUSE_POLL)):
                 return False
 
     def _publish(self, message: BagMessage) -> bool:

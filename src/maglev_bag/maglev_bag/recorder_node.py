@@ -42,7 +42,8 @@ class Recorder(Node):
         super().__init__("rosbag2_recorder")
         self._all = bool(declare(self, "all", False))
         self._names = {name if name.startswith("/") else f"/{name}" for name in declare_string_list(self, "topics")}
-        self._regex = self._compile(str(declare(self, "regex", "")))
+        self._regex = self._compile("regex", str(declare(self, "regex", "")))
+        self._exclude = self._compile("exclude_regex", str(declare(self, "exclude_regex", "")))
         if not (self._all or self._names or self._regex):
             raise StartupError("nothing to record: set parameter 'all', 'topics' or 'regex'")
         output = str(declare(self, "output", "")) or default_bag_name()
@@ -67,14 +68,18 @@ class Recorder(Node):
         self._discover()
 
     @staticmethod
-    def _compile(pattern: str) -> re.Pattern[str] | None:
+    def _compile(name: str, pattern: str) -> re.Pattern[str] | None:
         try:
             return re.compile(pattern) if pattern else None
         except re.error as error:
-            raise StartupError(f"parameter 'regex' is not a valid regular expression ({error}): {pattern!r}") from None
+            raise StartupError(f"parameter '{name}' is not a valid regular expression ({error}): {pattern!r}") from None
 
     def _wanted(self, topic: str) -> bool:
-        return self._all or topic in self._names or bool(self._regex and self._regex.search(topic))
+        """Named topics always; those of ``all``/``regex`` unless ``exclude_regex`` matches (rosbag2's rule)."""
+        if topic in self._names:
+            return True
+        selected = self._all or bool(self._regex and self._regex.search(topic))
+        return selected and not (self._exclude and self._exclude.search(topic))
 
     def _discover(self) -> None:
         """Subscribe to every wanted topic that has publishers and is not recorded yet."""

@@ -69,6 +69,8 @@ def _add_record(commands: argparse._SubParsersAction) -> None:
     record.add_argument("topics", nargs="*", help="List of topics to record")
     record.add_argument("-a", "--all", "--all-topics", dest="all", action="store_true", help="Record all topics")
     record.add_argument("-e", "--regex", default="", help="Record only topics matching the regular expression")
+    record.add_argument("-x", "--exclude-regex", default="",
+                        help="Exclude topics matching the regular expression; works on top of --all or --regex")
     record.add_argument("-o", "--output", default="", help="Destination of the bagfile to create "
                         "(default: a timestamped folder rosbag2_YYYY_MM_DD-HH_MM_SS)")
     record.add_argument("-s", "--storage", default="mcap", choices=("mcap",), help="Storage identifier")
@@ -96,6 +98,12 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
                            "(40 Hz when given without a value)")
     play.add_argument("--start-offset", type=_non_negative_float, default=0.0,
                       help="Start the playback player this many seconds into the bag file")
+    play.add_argument("--playback-duration", type=float, default=-1.0,
+                      help="Playback duration, in seconds. Negative durations mark an infinite playback. "
+                           "Default is -1.")
+    play.add_argument("-p", "--start-paused", action="store_true",
+                      help="Start the playback player in a paused state (resume: ros2 service call "
+                           "/rosbag2_player/resume maglev_bag_interfaces/srv/Resume)")
     play.add_argument("-d", "--delay", type=_non_negative_float, default=0.0,
                       help="Sleep duration before play (each loop), in seconds")
     play.add_argument("-m", "--remap", nargs="+", default=[], metavar="OLD:=NEW",
@@ -118,7 +126,8 @@ def _param(name: str, value: object) -> list[str]:
 
 def record_arguments(options: argparse.Namespace) -> list[str]:
     """The recorder's --ros-args for a ``ros2 bag record`` command line."""
-    args = [*_param("all", options.all), *_param("regex", options.regex), *_param("output", options.output),
+    args = [*_param("all", options.all), *_param("regex", options.regex),
+            *_param("exclude_regex", options.exclude_regex), *_param("output", options.output),
             *_param("max_bag_size", options.max_bag_size),
             *_param("max_bag_duration", float(options.max_bag_duration)),
             *_param("polling_interval", options.polling_interval / 1000.0),
@@ -134,6 +143,8 @@ def play_arguments(options: argparse.Namespace) -> list[str]:
             *_param("loop", options.loop), *_param("clock", float(options.clock)),
             *_param("start_offset", float(options.start_offset)), *_param("delay", float(options.delay)),
             *_param("wait_for_subscribers", options.wait_for_subscribers),
+            *_param("start_paused", options.start_paused),
+            *_param("playback_duration", float(options.playback_duration)),
             *_param("wait_acked_timeout", options.wait_for_all_acked)]
     if options.topics:
         args += _param("topics", list(options.topics))

@@ -9,7 +9,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-VERBS = ("run", "launch", "topic", "node", "bag")
+VERBS = ("run", "launch", "topic", "node", "param", "service", "interface", "bag")
 
 
 def real_ros2cli() -> str | None:
@@ -36,7 +36,7 @@ def _is_ros2cli(executable: str) -> bool:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from maglev_ros2 import bag, launch, node, run, topic
+    from maglev_ros2 import bag, interface, launch, node, param, run, service, topic
 
     parser = argparse.ArgumentParser(
         prog="ros2",
@@ -45,7 +45,7 @@ def build_parser() -> argparse.ArgumentParser:
     verbs = parser.add_subparsers(
         title="Commands", dest="verb", metavar="Call `ros2 <command> -h` for more detailed usage."
     )
-    for module in (run, launch, topic, node, bag):
+    for module in (run, launch, topic, node, param, service, interface, bag):
         module.add_arguments(verbs)
     return parser
 

@@ -19,12 +19,13 @@ MAX_EXTRA_TIME = 3.0  # s beyond the spin time to wait for the graph to settle
 
 
 @contextmanager
-def graph_node(spin_time: float = DEFAULT_SPIN_TIME) -> Iterator[Node]:
-    """An initialised rclpy context and a hidden node, torn down on exit."""
+def graph_node(spin_time: float = DEFAULT_SPIN_TIME, name: str | None = None) -> Iterator[Node]:
+    """An initialised rclpy context and a hidden node (or one called ``name``), torn down on exit."""
     rclpy.init()
-    node = Node(f"_ros2cli_{os.getpid()}", enable_rosout=False, start_parameter_services=False)
+    node = Node(name or f"_ros2cli_{os.getpid()}", enable_rosout=False, start_parameter_services=False)
     try:
-        _settle(node, spin_time)
+        if spin_time > 0:
+            _settle(node, spin_time)
         yield node
     finally:
         node.destroy_node()

@@ -1,8 +1,11 @@
-"""``ros2 node list``."""
+"""``ros2 node list|info`` with ros2node's output layout."""
 
 from __future__ import annotations
 
 import argparse
+import sys
+
+from rclpy.action.graph import get_action_client_names_and_types_by_node, get_action_server_names_and_types_by_node
 
 from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own
 
@@ -19,6 +22,14 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
         "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
     )
     listing.set_defaults(handler=node_list)
+    info = commands.add_parser("info", help="Output information about a node")
+    info.add_argument("node_name", help="Fully qualified node name to request information")
+    info.add_argument("--include-hidden", action="store_true",
+                      help="Display hidden topics, services, and actions as well")
+    info.add_argument(
+        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
+    )
+    info.set_defaults(handler=node_info)
 
 
 def full_name(name: str, namespace: str) -> str:
@@ -33,4 +44,47 @@ def node_list(options: argparse.Namespace) -> int:
     else:
         for name in names:
             print(name)
+    return 0
+
+
+def _split_name(full: str) -> tuple[str, str]:
+    namespace, _, name = full.rpartition("/")
+    return name, namespace or "/"
+
+
+def _visible(entries: list[tuple[str, list[str]]], include_hidden: bool) -> list[tuple[str, list[str]]]:
+    """ros2cli hides names with a component starting with '_' (actions' services and topics among them)."""
+    return sorted((n, t) for n, t in entries
+                  if include_hidden or not any(part.startswith("_") for part in n.split("/")))
+
+
+def _print_section(title: str, entries: list[tuple[str, list[str]]]) -> None:
+    print(f"  {title}:")
+    for name, types in entries:
+        print(f"    {name}: {', '.join(types)}")
+
+
+def node_info(options: argparse.Namespace) -> int:
+    with graph_node(options.spin_time) as node:
+        wanted = options.node_name
+        count = [full_name(n, ns) for n, ns in node.get_node_names_and_namespaces()].count(wanted)
+        if not count:
+            print(f"Unable to find node '{wanted}'", file=sys.stderr)
+            return 1
+        if count > 1:
+            print(f"There are {count} nodes in the graph with the exact name \"{wanted}\". You are seeing "
+                  "information about only one of them.", file=sys.stderr)
+        name, namespace = _split_name(wanted)
+        hidden = options.include_hidden
+        sections = (
+            ("Subscribers", _visible(node.get_subscriber_names_and_types_by_node(name, namespace), hidden)),
+            ("Publishers", _visible(node.get_publisher_names_and_types_by_node(name, namespace), hidden)),
+            ("Service Servers", _visible(node.get_service_names_and_types_by_node(name, namespace), hidden)),
+            ("Service Clients", _visible(node.get_client_names_and_types_by_node(name, namespace), hidden)),
+            ("Action Servers", sorted(get_action_server_names_and_types_by_node(node, name, namespace))),
+            ("Action Clients", sorted(get_action_client_names_and_types_by_node(node, name, namespace))),
+        )
+    print(wanted)
+    for title, entries in sections:
+        _print_section(title, entries)
     return 0

@@ -25,6 +25,8 @@ from maglev_ros2.graph import (
     topic_types,
     wait_for_topic,
 )
+from maglev_ros2.pub import add_pub
+from maglev_ros2.values import message_to_csv
 
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
@@ -50,6 +52,8 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
     echo.add_argument("--once", action="store_true", help="Print the first message received and then exit")
     echo.add_argument("--timeout", type=float, help="Stop after this many seconds without the requested messages")
     echo.add_argument("--field", help="Echo a selected field of a message, e.g. 'header.stamp'")
+    echo.add_argument("--csv", action="store_true", help="Output all recursive fields separated by commas "
+                      "(e.g. for plotting)")
     echo.add_argument(
         "--qos-reliability", choices=("reliable", "best_effort"), help="Quality of service reliability setting"
     )
@@ -60,6 +64,8 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
         "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
     )
     echo.set_defaults(handler=topic_echo)
+
+    add_pub(commands)
 
     hz = commands.add_parser("hz", help="Print the average receiving rate to screen")
     hz.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
@@ -137,7 +143,13 @@ def topic_echo(options: argparse.Namespace) -> int:
             def show(message: object) -> None:
                 nonlocal received
                 received += 1
-                value = to_plain(_select_field(message, options.field))
+                selected = _select_field(message, options.field)
+                if options.csv:
+                    sys.stdout.write((message_to_csv(selected) if hasattr(selected, "get_fields_and_field_types")
+                                      else str(to_plain(selected))) + "\n")
+                    sys.stdout.flush()
+                    return
+                value = to_plain(selected)
                 text = (
                     yaml.safe_dump(value, sort_keys=False, default_flow_style=False)
                     if isinstance(value, (dict, list))
