@@ -16,6 +16,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 DEFAULT_SPIN_TIME = 0.5  # s spent discovering before the graph is read at all
 SETTLE_TIME = 0.5  # s the graph must stay unchanged to count as discovered
 MAX_EXTRA_TIME = 3.0  # s beyond the spin time to wait for the graph to settle
+NODE_TIMEOUT = 5.0  # s a verb naming a node waits for it to be discovered
 
 
 @contextmanager
@@ -58,6 +59,22 @@ def _settle(node: Node, spin_time: float) -> None:
 
 def is_own(node: Node, node_name: str) -> bool:
     return node_name == node.get_name()
+
+
+def node_names(node: Node) -> list[str]:
+    """Fully qualified names of the other nodes on the graph."""
+    return sorted({f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces() if not is_own(node, n)})
+
+
+def wait_for_node(node: Node, name: str, timeout: float = NODE_TIMEOUT) -> bool:
+    """Whether node ``name`` is (or, within ``timeout`` s, comes) on the graph: a fresh participant may
+    not have discovered it when the graph first looks settled."""
+    deadline = time.monotonic() + timeout
+    while name not in node_names(node):
+        if time.monotonic() >= deadline:
+            return False
+        rclpy.spin_once(node, timeout_sec=0.1)
+    return True
 
 
 def message_class(type_name: str) -> type:

@@ -7,7 +7,7 @@ import sys
 
 from rclpy.action.graph import get_action_client_names_and_types_by_node, get_action_server_names_and_types_by_node
 
-from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own
+from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own, wait_for_node
 
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
@@ -67,6 +67,7 @@ def _print_section(title: str, entries: list[tuple[str, list[str]]]) -> None:
 def node_info(options: argparse.Namespace) -> int:
     with graph_node(options.spin_time) as node:
         wanted = options.node_name
+        wait_for_node(node, wanted)
         count = [full_name(n, ns) for n, ns in node.get_node_names_and_namespaces()].count(wanted)
         if not count:
             print(f"Unable to find node '{wanted}'", file=sys.stderr)

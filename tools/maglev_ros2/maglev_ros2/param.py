@@ -20,8 +20,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter as RclpyParameter
 from rclpy.parameter import get_parameter_value, parameter_value_to_python
 
-from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own
-from maglev_ros2.node import full_name
+from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, node_names, wait_for_node
 
 SERVICE_TIMEOUT = 5.0  # s, ros2param's wait for a node's parameter service
 LABELS = {
@@ -95,13 +94,9 @@ def _run(handler: Any, options: argparse.Namespace) -> int:
         return 1
 
 
-def _nodes(node: Node) -> list[str]:
-    return sorted({full_name(n, ns) for n, ns in node.get_node_names_and_namespaces() if not is_own(node, n)})
-
-
 def _require_node(node: Node, name: str) -> str:
     name = absolute(name)
-    if name not in _nodes(node):
+    if not wait_for_node(node, name):
         raise ParamError("Node not found")
     return name
 
@@ -132,7 +127,7 @@ def _values(node: Node, target: str, names: list[str]) -> list[Any]:
 
 
 def param_list(node: Node, options: argparse.Namespace) -> int:
-    targets = [_require_node(node, options.node_name)] if options.node_name else _nodes(node)
+    targets = [_require_node(node, options.node_name)] if options.node_name else node_names(node)
     services = {name for name, _types in node.get_service_names_and_types()}
     for target in targets:
         if f"{target}/list_parameters" not in services:

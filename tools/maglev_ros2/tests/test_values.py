@@ -38,7 +38,8 @@ def test_show_expands_nested_types_one_tab_deeper_and_keeps_only_top_comments() 
     lines = render(text, "maglev_msgs")
     assert lines[:3] == ["# top comment", "std_msgs/Header header  # the stamp", "\tbuiltin_interfaces/Time stamp"]
     assert lines[3:] == ["\t\tint32 sec", "\t\tuint32 nanosec", "\tstring frame_id", "float64 x"]
-    assert render(text, "maglev_msgs", no_comments=True)[:2] == ["std_msgs/Header header", "\tbuiltin_interfaces/Time stamp"]
+    bare = render(text, "maglev_msgs", no_comments=True)
+    assert bare[:2] == ["std_msgs/Header header", "\tbuiltin_interfaces/Time stamp"]
 
 
 def test_interface_list_has_installed_messages_and_services() -> None:

@@ -1,0 +1,156 @@
+"""System tests of the operators' ros2 verbs against running nodes: param, topic pub/echo --csv, service,
+node info, interface, and the bag options (--exclude-regex, --start-paused, --playback-duration, latched
+topics from --start-offset)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from bagtools import info_counts
+from network import LS20, simulator_command
+from pace import scaled
+from rosproc import REPO, run_to_end, wait_until
+from test_bags import make_bag
+
+pytestmark = pytest.mark.system
+
+
+def ros2(*args: str, timeout: float = 60.0) -> tuple[int, str]:
+    return run_to_end("ros2", *args, timeout=timeout)
+
+
+def succeeds(*args: str) -> str:
+    """The output of a ``ros2`` verb that must exit 0."""
+    code, output = ros2(*args)
+    assert code == 0, output
+    return output
+
+
+@pytest.fixture
+def heartbeat(start):
+    """A node with a publisher and rclpy's parameter services: /beat."""
+    beat = start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=beat", "-p", "rate:=20.0")
+    beat.wait_for_line(r"publishing")
+
+    def listed() -> bool:  # a fresh participant per call: its discovery may outlast the settle time
+        code, output = ros2("node", "list")
+        return code == 0 and "/beat" in output.split()
+
+    wait_until(listed, timeout=60, interval=0.5, message="/beat in `ros2 node list`")
+    return beat
+
+
+def test_param_set_tunes_a_running_pid_node(start, tmp_path: Path) -> None:
+    """kp of a container-hosted PID node: listed, read, changed (the law logs it), refused, dumped, loaded."""
+    start(*simulator_command(LS20, 120.0))
+    container = start("ros2", "run", "maglev_control", "pid_container")
+    point = container.wait_for_line(r"\[maglev\.control\.(\w+)\]: control point \d+ .*ready").group(1)
+    node = f"/maglev/control/{point}"
+    wait_until(lambda: "  kp" in ros2("param", "list", node)[1].splitlines(), timeout=60, interval=0.5,
+               message=f"kp in `ros2 param list {node}`")
+    assert re.search(r"^  kp \(type: double\)$", succeeds("param", "list", node, "--param-type"), re.M)
+    assert re.fullmatch(r"Double value is: [\d.e+]+\n?", succeeds("param", "get", node, "kp"))
+
+    assert succeeds("param", "set", node, "kp", "30000.0").strip() == "Set parameter successful"
+    assert succeeds("param", "get", node, "kp").strip() == "Double value is: 30000.0"
+    container.wait_for_line(rf"\[maglev\.control\.{point}\]: gains changed: {{'kp': 30000.0}}")
+    code, output = ros2("param", "set", node, "kp", "-5.0")
+    assert code == 1 and "Setting parameter failed: kp must be >= 0" in output, output
+    assert succeeds("param", "get", node, "kp", "--hide-type").strip() == "30000.0"
+    assert f"{node}:\n  ros__parameters:\n" in succeeds("param", "dump", node)
+    assert "    kp: 30000.0" in succeeds("param", "dump", node)
+
+    params = tmp_path / "gains.yaml"
+    params.write_text(f"{point}:\n  ros__parameters:\n    ki: 1234.5\n")
+    assert succeeds("param", "load", node, str(params)).strip() == "Set parameter ki successful"
+    assert succeeds("param", "get", node, "ki").strip() == "Double value is: 1234.5"
+
+
+def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
+    echo = start("ros2", "topic", "echo", "--csv", "/verbs/header", "std_msgs/msg/Header")
+    pub = ros2("topic", "pub", "-t", "3", "-r", "20", "/verbs/header", "std_msgs/msg/Header",
+               "{stamp: {sec: 12, nanosec: 34}, frame_id: hs77}")
+    assert pub[0] == 0, pub[1]
+    assert "Waiting for at least 1 matching subscription(s)..." in pub[1]  # -t waits for one by default
+    assert "publishing #3: std_msgs.msg.Header(stamp=builtin_interfaces.msg.Time(sec=12, nanosec=34)" in pub[1]
+    for _ in range(3):
+        echo.wait_for_line(r"^12,34,hs77$")
+    wait_until(lambda: echo.output.splitlines().count("12,34,hs77") == 3, timeout=10, message="3 CSV lines")
+
+    code, output = ros2("topic", "pub", "--once", "/verbs/header", "std_msgs/msg/Header", "{frame: x}")
+    assert code == 1 and "Failed to populate field" in output and "no field 'frame'" in output, output
+
+
+def test_service_list_call_and_node_info(heartbeat) -> None:
+    listing = succeeds("service", "list", "-t").splitlines()
+    assert "/beat/get_parameters [rcl_interfaces/srv/GetParameters]" in listing
+    output = succeeds("service", "call", "/beat/get_parameters", "rcl_interfaces/srv/GetParameters",
+                      "{names: [rate]}")
+    assert "requester: making request: rcl_interfaces.srv.GetParameters_Request(names=['rate'])" in output
+    assert re.search(r"response:\nrcl_interfaces\.srv\.GetParameters_Response\(values=\[.*double_value=20\.0",
+                     output), output
+
+    info = succeeds("node", "info", "/beat").splitlines()
+    sections = ["  Subscribers:", "  Publishers:", "  Service Servers:", "  Service Clients:",
+                "  Action Servers:", "  Action Clients:"]
+    assert info[0] == "/beat" and [line for line in info if not line.startswith("    ")][1:] == sections
+    publishers = info[info.index("  Publishers:") + 1: info.index("  Service Servers:")]
+    assert "    /beat/heartbeat: std_msgs/msg/String" in publishers
+    assert "    /beat/set_parameters: rcl_interfaces/srv/SetParameters" in info
+    assert ros2("node", "info", "/nobody")[0] == 1
+
+
+def test_interface_show_prints_the_definition_with_nested_types() -> None:
+    text = (REPO / "src" / "maglev_msgs" / "msg" / "ControlVoltage.msg").read_text()
+    lines = succeeds("interface", "show", "maglev_msgs/msg/ControlVoltage").splitlines()
+    assert [line for line in lines if not line.startswith("\t")] == text.splitlines()  # comments kept
+    assert "\tbuiltin_interfaces/Time stamp" in lines and "\t\tint32 sec" in lines
+    listing = succeeds("interface", "list").splitlines()
+    assert listing[0] == "Messages:" and "    maglev_msgs/msg/SensorFrame" in listing
+    assert "    maglev_bag_interfaces/srv/Resume" in listing[listing.index("Services:"):]
+
+
+def test_record_all_with_exclude_regex_leaves_the_excluded_out(start, tmp_path: Path) -> None:
+    bag = tmp_path / "bag"
+    recorder = start("ros2", "bag", "record", "-a", "--exclude-regex", "^/skip", "-o", str(bag))
+    recorder.wait_for_line("Recording to")
+    for topic in ("/skip_me", "/keep"):  # the second burst starts after the first is discovered or not at all
+        code, output = run_to_end("ros2", "run", "maglev_bag", "publish_burst", "--ros-args",
+                                  "-p", f"topic:={topic}", "-p", "count:=50")
+        assert code == 0, output
+    recorder.wait_for_line("Subscribed to topic '/keep'", timeout=5)
+    assert recorder.stop() == 0, recorder.output
+    counts = info_counts(succeeds("bag", "info", str(bag)))
+    assert counts["/keep"] == 50 and "/skip_me" not in counts
+    assert "/skip_me" not in recorder.output
+
+
+def test_play_start_paused_waits_for_the_resume_service(start, tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.01 * i for i in range(10)])
+    player = start("ros2", "bag", "play", str(bag), "--start-paused")
+    player.wait_for_line(r"Playback paused at start; resume it with `ros2 service call /rosbag2_player/resume "
+                         r"maglev_bag_interfaces/srv/Resume`")
+    paused = succeeds("service", "call", "/rosbag2_player/is_paused", "maglev_bag_interfaces/srv/IsPaused")
+    assert "IsPaused_Response(paused=True)" in paused
+    assert "Published first message" not in player.output  # nothing went out while paused
+    succeeds("service", "call", "/rosbag2_player/resume", "maglev_bag_interfaces/srv/Resume")
+    player.wait_for_line("Playback resumed")
+    assert player.wait(timeout=60) == 0, player.output
+    assert "Playback finished: 10 messages published" in player.output
+
+
+def test_playback_duration_ends_playback_that_far_into_the_bag(tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.1 * i for i in range(20)])  # 0.0 .. 1.9 s
+    code, output = ros2("bag", "play", str(bag), "--start-offset", "0.5", "--playback-duration", "0.45",
+                        "--rate", "5")
+    assert code == 0 and "Playback finished: 5 messages published" in output, output  # 0.5 .. 0.9 s
+
+
+def test_latched_message_before_the_start_offset_still_reaches_a_late_subscriber(start, tmp_path: Path) -> None:
+    bag = make_bag(tmp_path / "bag", [0.0, 2.0, scaled(60.0)], latched_layout=True)  # /layout at 0 s
+    player = start("ros2", "bag", "play", str(bag), "--start-offset", "1.0")
+    player.wait_for_line("Published first message on '/layout'")
+    code, output = ros2("topic", "echo", "/layout", "--once", "--timeout", f"{scaled(20.0):.0f}")
+    assert code == 0 and "data: layout v1" in output, output
