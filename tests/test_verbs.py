@@ -116,10 +116,13 @@ def test_record_all_with_exclude_regex_leaves_the_excluded_out(start, tmp_path: 
     bag = tmp_path / "bag"
     recorder = start("ros2", "bag", "record", "-a", "--exclude-regex", "^/skip", "-o", str(bag))
     recorder.wait_for_line("Recording to")
-    for topic in ("/skip_me", "/keep"):  # the second burst starts after the first is discovered or not at all
-        code, output = run_to_end("ros2", "run", "maglev_bag", "publish_burst", "--ros-args",
-                                  "-p", f"topic:={topic}", "-p", "count:=50")
-        assert code == 0, output
+    # /skip_me stays on the graph, unmatched, while /keep publishes once the recorder subscribed to it.
+    skip = start("ros2", "run", "maglev_bag", "publish_burst", "--ros-args", "-p", "topic:=/skip_me",
+                 "-p", "subscribers:=1")
+    skip.wait_for_line("waiting for 1 subscriber")
+    code, output = run_to_end("ros2", "run", "maglev_bag", "publish_burst", "--ros-args",
+                              "-p", "topic:=/keep", "-p", "count:=50")
+    assert code == 0, output
     recorder.wait_for_line("Subscribed to topic '/keep'", timeout=5)
     assert recorder.stop() == 0, recorder.output
     counts = info_counts(succeeds("bag", "info", str(bag)))
