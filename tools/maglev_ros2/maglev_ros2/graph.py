@@ -37,6 +37,7 @@ def _graph_snapshot(node: Node) -> tuple:
     return (
         tuple(sorted((name, tuple(types)) for name, types in node.get_topic_names_and_types())),
         tuple(sorted(node.get_node_names_and_namespaces())),
+        tuple(sorted(name for name, _types in node.get_service_names_and_types())),
     )
 
 
