@@ -28,6 +28,12 @@ def succeeds(*args: str) -> str:
     return output
 
 
+def prints(line: str, *args: str) -> None:
+    """A ``ros2`` verb exits 0 having printed ``line`` (among whatever DDS may warn about on a loaded day)."""
+    output = succeeds(*args)
+    assert line in output.splitlines(), output
+
+
 @pytest.fixture
 def heartbeat(start):
     """A node with a publisher and rclpy's parameter services: /beat."""
@@ -51,21 +57,21 @@ def test_param_set_tunes_a_running_pid_node(start, tmp_path: Path) -> None:
     wait_until(lambda: "  kp" in ros2("param", "list", node)[1].splitlines(), timeout=60, interval=0.5,
                message=f"kp in `ros2 param list {node}`")
     assert re.search(r"^  kp \(type: double\)$", succeeds("param", "list", node, "--param-type"), re.M)
-    assert re.fullmatch(r"Double value is: [\d.e+]+\n?", succeeds("param", "get", node, "kp"))
+    assert re.search(r"^Double value is: [\d.e+]+$", succeeds("param", "get", node, "kp"), re.M)
 
-    assert succeeds("param", "set", node, "kp", "30000.0").strip() == "Set parameter successful"
-    assert succeeds("param", "get", node, "kp").strip() == "Double value is: 30000.0"
+    prints("Set parameter successful", "param", "set", node, "kp", "30000.0")
+    prints("Double value is: 30000.0", "param", "get", node, "kp")
     container.wait_for_line(rf"\[maglev\.control\.{point}\]: gains changed: {{'kp': 30000.0}}")
     code, output = ros2("param", "set", node, "kp", "-5.0")
     assert code == 1 and "Setting parameter failed: kp must be >= 0" in output, output
-    assert succeeds("param", "get", node, "kp", "--hide-type").strip() == "30000.0"
+    prints("30000.0", "param", "get", node, "kp", "--hide-type")
     assert f"{node}:\n  ros__parameters:\n" in succeeds("param", "dump", node)
     assert "    kp: 30000.0" in succeeds("param", "dump", node)
 
     params = tmp_path / "gains.yaml"
     params.write_text(f"{point}:\n  ros__parameters:\n    ki: 1234.5\n")
-    assert succeeds("param", "load", node, str(params)).strip() == "Set parameter ki successful"
-    assert succeeds("param", "get", node, "ki").strip() == "Double value is: 1234.5"
+    prints("Set parameter ki successful", "param", "load", node, str(params))
+    prints("Double value is: 1234.5", "param", "get", node, "ki")
 
 
 def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
@@ -92,7 +98,7 @@ def test_service_list_call_and_node_info(heartbeat) -> None:
     assert re.search(r"response:\nrcl_interfaces\.srv\.GetParameters_Response\(values=\[.*double_value=20\.0",
                      output), output
 
-    info = succeeds("node", "info", "/beat").splitlines()
+    info = [line for line in succeeds("node", "info", "/beat").splitlines() if line.startswith(("/", "  "))]
     sections = ["  Subscribers:", "  Publishers:", "  Service Servers:", "  Service Clients:",
                 "  Action Servers:", "  Action Clients:"]
     assert info[0] == "/beat" and [line for line in info if not line.startswith("    ")][1:] == sections

@@ -16,7 +16,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 DEFAULT_SPIN_TIME = 0.5  # s spent discovering before the graph is read at all
 SETTLE_TIME = 0.5  # s the graph must stay unchanged to count as discovered
 MAX_EXTRA_TIME = 3.0  # s beyond the spin time to wait for the graph to settle
-NODE_TIMEOUT = 5.0  # s a verb naming a node waits for it to be discovered
+NODE_TIMEOUT = 10.0  # s a verb naming a node waits for it to be discovered (a loaded machine is slow)
 
 
 @contextmanager

@@ -22,7 +22,7 @@ from rclpy.parameter import get_parameter_value, parameter_value_to_python
 
 from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, node_names, wait_for_node
 
-SERVICE_TIMEOUT = 5.0  # s, ros2param's wait for a node's parameter service
+SERVICE_TIMEOUT = 10.0  # s a parameter service gets to appear, and then to answer
 LABELS = {
     ParameterType.PARAMETER_BOOL: "Boolean value is:", ParameterType.PARAMETER_INTEGER: "Integer value is:",
     ParameterType.PARAMETER_DOUBLE: "Double value is:", ParameterType.PARAMETER_STRING: "String value is:",
