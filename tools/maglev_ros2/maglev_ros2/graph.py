@@ -16,15 +16,17 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 DEFAULT_SPIN_TIME = 0.5  # s spent discovering before the graph is read at all
 SETTLE_TIME = 0.5  # s the graph must stay unchanged to count as discovered
 MAX_EXTRA_TIME = 3.0  # s beyond the spin time to wait for the graph to settle
+NODE_TIMEOUT = 10.0  # s a verb naming a node waits for it to be discovered (a loaded machine is slow)
 
 
 @contextmanager
-def graph_node(spin_time: float = DEFAULT_SPIN_TIME) -> Iterator[Node]:
-    """An initialised rclpy context and a hidden node, torn down on exit."""
+def graph_node(spin_time: float = DEFAULT_SPIN_TIME, name: str | None = None) -> Iterator[Node]:
+    """An initialised rclpy context and a hidden node (or one called ``name``), torn down on exit."""
     rclpy.init()
-    node = Node(f"_ros2cli_{os.getpid()}", enable_rosout=False, start_parameter_services=False)
+    node = Node(name or f"_ros2cli_{os.getpid()}", enable_rosout=False, start_parameter_services=False)
     try:
-        _settle(node, spin_time)
+        if spin_time > 0:
+            _settle(node, spin_time)
         yield node
     finally:
         node.destroy_node()
@@ -35,6 +37,7 @@ def _graph_snapshot(node: Node) -> tuple:
     return (
         tuple(sorted((name, tuple(types)) for name, types in node.get_topic_names_and_types())),
         tuple(sorted(node.get_node_names_and_namespaces())),
+        tuple(sorted(name for name, _types in node.get_service_names_and_types())),
     )
 
 
@@ -57,6 +60,22 @@ def _settle(node: Node, spin_time: float) -> None:
 
 def is_own(node: Node, node_name: str) -> bool:
     return node_name == node.get_name()
+
+
+def node_names(node: Node) -> list[str]:
+    """Fully qualified names of the other nodes on the graph."""
+    return sorted({f"{ns.rstrip('/')}/{n}" for n, ns in node.get_node_names_and_namespaces() if not is_own(node, n)})
+
+
+def wait_for_node(node: Node, name: str, timeout: float = NODE_TIMEOUT) -> bool:
+    """Whether node ``name`` is (or, within ``timeout`` s, comes) on the graph: a fresh participant may
+    not have discovered it when the graph first looks settled."""
+    deadline = time.monotonic() + timeout
+    while name not in node_names(node):
+        if time.monotonic() >= deadline:
+            return False
+        rclpy.spin_once(node, timeout_sec=0.1)
+    return True
 
 
 def message_class(type_name: str) -> type:
