@@ -21,7 +21,10 @@ import numpy as np
 
 # columns of the per-control-point parameter matrix
 P_DELTA0, P_SIGN, P_C, P_N, P_MMF, P_GX, P_R, P_IMIN, P_IMAX, P_UMAX, P_W, P_X0, P_GAPMAX = range(13)
-N_PAR = 13
+# flexible guideway (see guideway.py): rail deflection and its rate at the point, held as a
+# straight line in time from the exchange time P_GWT0; all zero on a rigid guideway
+P_GW, P_GWRATE, P_GWT0 = range(13, 16)
+N_PAR = 16
 
 STATUS_OK, STATUS_CONTACT, STATUS_LOST, STATUS_NONFINITE = 0, 1, 2, 3
 
@@ -104,6 +107,10 @@ def rhs(t, y, u, out, work, n, m, minv, fpre, kmat, cmat, gmat, jmat, par, ipar,
         s = par[k, P_SIGN]
         delta = par[k, P_DELTA0] + _row_dot(gd, gi, gp, k, q) - s * wt * h
         ddelta = _row_dot(gd, gi, gp, k, v) - s * (wt * speed * hs + dwt * h)
+        gw_rate = par[k, P_GWRATE]
+        if gw_rate != 0.0 or par[k, P_GW] != 0.0:
+            delta -= s * (par[k, P_GW] + gw_rate * (t - par[k, P_GWT0]))
+            ddelta -= s * gw_rate
         cur = y[2 * n + k]
         c = par[k, P_C]
         nt = par[k, P_N]

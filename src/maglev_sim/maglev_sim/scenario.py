@@ -17,6 +17,9 @@
     track_dx: 0.05               # m, track table resolution
     track_fade_in: 0.5           # s, irregularities ramp in over this time (default 0.5)
     track: {components: [...]}   # see maglev_sim.track; absent = smooth
+    guideway: ls20_girder        # packaged guideway or YAML path; absent = rigid
+    guideway_scheme: staggered   # staggered | monolithic (see maglev_sim.guideway)
+    guideway_start: 20.0         # m, optional: moves the guideway's first support
     output: {record_every: 1, plots: true}
 
 Everything is validated before any simulation runs or any file is written;
@@ -101,7 +104,7 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = No
         substeps=substeps, track=track, track_dx=track_dx,
         track_fade_in=f.number("track_fade_in", 0.5, nonnegative=True),
         gap_max_factor=f.number("gap_max_factor", 3.0, positive=True),
-        initial_drop=f.number("initial_drop", 0.0))
+        initial_drop=f.number("initial_drop", 0.0), **_guideway(f, base_dir))
     out = f.sub("output", {})
     record_every = out.integer("record_every", 1, minimum=1)
     plots = out.boolean("plots", True)
@@ -116,6 +119,25 @@ def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = No
     name = Path(source).stem
     return Scenario(name=name, source=source, description=description, model=model,
                     settings=settings, gains=gains, record_every=record_every, plots=plots)
+
+
+def _guideway(f: Fields, base_dir: Path | None) -> dict[str, Any]:
+    """Guideway settings; nothing (rigid, the old path) when the scenario names none."""
+    if not f.has("guideway"):
+        return {}
+    from .guideway import SCHEMES, load_guideway
+
+    ref = f.string("guideway")
+    try:
+        spec = load_guideway(ref, base_dir)
+    except ConfigError as exc:
+        if exc.field == "guideway":
+            raise f.error("guideway", exc.reason) from exc
+        raise
+    scheme = f.choice("guideway_scheme", SCHEMES, "staggered")
+    if f.has("guideway_start"):
+        spec = spec.with_start(f.number("guideway_start"))
+    return {"guideway": spec, "guideway_scheme": scheme}
 
 
 def _gains(f: Fields, model: VehicleModel, base_dir: Path | None, magnet_type: str) -> GainSet:

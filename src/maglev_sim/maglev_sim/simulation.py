@@ -54,6 +54,8 @@ class SimulationSettings:
     gap_max_factor: float = 3.0  # gap above factor * nominal = levitation lost
     initial_drop: float = 0.0  # m, rigid downward offset of the whole vehicle at t = 0
     mechanical_only: bool = False  # switch magnet forces off (matrix checks)
+    guideway: Any = None  # maglev_sim.guideway.GuidewaySpec or None (rigid)
+    guideway_scheme: str = "staggered"  # staggered | monolithic (see guideway.py)
 
 
 @dataclass(frozen=True)
@@ -271,6 +273,11 @@ class Simulation:
         self.layout = [self._layout(cp.id) for cp in model.control_points]
         self._smat = kernel.csr(model.sensor_rows)
         self.nominal_voltage = self.coils.resistance * self.i_static
+        self.guideway = None
+        if settings.guideway is not None:
+            from .guideway import GuidewayCoupling
+
+            self.guideway = GuidewayCoupling(self, settings.guideway, settings.guideway_scheme)
         self.reset()
 
     # -------------------------------------------------------------- set-up
@@ -310,6 +317,8 @@ class Simulation:
         self.finished = False
         self.events: list[Event] = []
         self._deriv, self._work = evaluate(self.system, self.y, self.nominal_voltage, 0.0)
+        if self.guideway is not None:
+            self.guideway.reset()
 
     # -------------------------------------------------------------- stepping
     @property
@@ -347,13 +356,40 @@ class Simulation:
         u = np.asarray(voltages, dtype=np.float64)
         if u.shape != (self.model.n_cp,):
             raise ValueError(f"expected {self.model.n_cp} voltages, got shape {u.shape}")
-        status, k, done = kernel.advance(self.y, self.time, u, self.substeps, self.h,
-                                         self._deriv, self._work, *self.system.args())
+        if self.guideway is not None:
+            status, k, done = self.guideway.advance(u)
+        else:
+            status, k, done = kernel.advance(self.y, self.time, u, self.substeps, self.h,
+                                             self._deriv, self._work, *self.system.args())
         if status == kernel.STATUS_OK:
             self.step += 1
             return []
         # the work array holds the offending state; report it and stop cleanly
         return self._fail(status, k, done)
+
+    def _run_coupled(self, bank: Any, nsteps: int, every: int, rec: tuple) -> tuple[list[Event], int]:
+        """:meth:`run_with_bank` over a flexible guideway: the guideway exchange runs in
+        Python between control periods, the control law is the bank's compiled one."""
+        n, m = self.model.n_dof, self.model.n_cp
+        pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
+               bank.imax, bank.r, bank.kc, bank.umax)
+        accel, body, u = np.empty(m), np.empty(2 * len(self.model.bodies)), np.empty(m)
+        nrec = 0
+        for _ in range(nsteps):
+            kernel.frame_values(self.y, self._deriv, self._work, n, m, self.system.gmat,
+                                self._smat, accel, body)
+            cur = self.y[2 * n:].copy()
+            kernel.pid_update(self._work[0], self._work[1], accel, cur, pid, bank.integral, u)
+            if self.step % every == 0 and nrec < rec[0].shape[0]:
+                values = (self.time, self._work[0], self._work[1], accel, cur, u, self._work[2],
+                          self._work[3], body[1::2], body[0::2])
+                for arr, value in zip(rec, values, strict=True):
+                    arr[nrec] = value
+                nrec += 1
+            events = self.advance(u)
+            if events:
+                return events, nrec
+        return [], nrec
 
     def _fail(self, status: int, k: int, done: int) -> list[Event]:
         """Record an event for the step just integrated and finish the run."""
@@ -375,6 +411,8 @@ class Simulation:
         """
         if self.finished:
             raise RuntimeError("simulation already ended")
+        if self.guideway is not None:
+            return self._run_coupled(bank, nsteps, every, rec)
         pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
                bank.imax, bank.r, bank.kc, bank.umax)
         status, k, steps, done, nrec = kernel.run_loop(
@@ -385,6 +423,49 @@ class Simulation:
             return [], nrec
         self.step += steps - 1
         return self._fail(status, k, done), nrec
+
+    def _coupled_jacobians(self) -> tuple[np.ndarray, np.ndarray]:
+        gw = self.guideway
+        self.reset()
+        z0 = gw.state()
+        u0 = self.nominal_voltage
+        n, m, nb = self.model.n_dof, self.model.n_cp, gw.beam.q.size
+        scale = np.concatenate([np.full(n, 1e-7), np.full(n, 1e-6), np.full(m, 1e-4),
+                                np.full(nb, 1e-7), np.full(nb, 1e-6)])
+        f = gw.coupled_rhs
+        a = np.empty((z0.size, z0.size))
+        for j in range(z0.size):
+            d = np.zeros(z0.size)
+            d[j] = scale[j]
+            a[:, j] = (f(z0 + d, u0)[0] - f(z0 - d, u0)[0]) / (2 * scale[j])
+        b = np.zeros((z0.size, m))
+        for j in range(m):
+            du = np.zeros(m)
+            du[j] = 1e-3
+            b[:, j] = (f(z0, u0 + du)[0] - f(z0, u0 - du)[0]) / 2e-3
+        return a, b
+
+    def gap_jacobians(self) -> tuple[np.ndarray, np.ndarray]:
+        """Rows of the gap and gap rate over the linearised state (see :meth:`jacobians`)."""
+        n, m = self.model.n_dof, self.model.n_cp
+        gd = self.model.gap_rows
+        if self.guideway is None:
+            size = 2 * n + m
+            s_gap, s_rate = np.zeros((m, size)), np.zeros((m, size))
+            s_gap[:, :n] = gd
+            s_rate[:, n:2 * n] = gd
+            return s_gap, s_rate
+        self.reset()
+        z0 = self.guideway.state()
+        s_gap, s_rate = np.zeros((m, z0.size)), np.zeros((m, z0.size))
+        for j in range(z0.size):
+            d = np.zeros(z0.size)
+            d[j] = 1e-7
+            hi = self.guideway.coupled_rhs(z0 + d, self.nominal_voltage)[1]
+            lo = self.guideway.coupled_rhs(z0 - d, self.nominal_voltage)[1]
+            s_gap[:, j] = (hi[0] - lo[0]) / 2e-7
+            s_rate[:, j] = (hi[1] - lo[1]) / 2e-7
+        return s_gap, s_rate
 
     # -------------------------------------------------------------- analysis
     def total_levitation_force(self) -> float:
@@ -397,7 +478,13 @@ class Simulation:
         return self.y[:self.model.n_dof] - self.q_static
 
     def jacobians(self, rel_step: float = 1e-6) -> tuple[np.ndarray, np.ndarray]:
-        """Linearised plant ``dy/dt = A dy + B du`` about the static equilibrium (smooth track)."""
+        """Linearised plant ``dy/dt = A dy + B du`` about the static equilibrium (smooth track).
+
+        Over a flexible guideway the state is ``[y, q_beam, qd_beam]`` about the
+        initial (static) state of the coupled system.
+        """
+        if self.guideway is not None:
+            return self._coupled_jacobians()
         system = build_system(self.model, self.coils, speed=0.0, table=smooth_table(),
                               gap_max_factor=1e9, damping=not self.settings.mechanical_only,
                               magnets_on=not self.settings.mechanical_only)

@@ -93,13 +93,10 @@ def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
     n, m = sim.model.n_dof, sim.model.n_cp
     size = a.shape[0]
     gd = sim.model.gap_rows
-    s_gap = np.zeros((m, size))
-    s_gap[:, :n] = gd
-    s_rate = np.zeros((m, size))
-    s_rate[:, n:2 * n] = gd
+    s_gap, s_rate = sim.gap_jacobians()
     s_acc = gd @ a[n:2 * n, :]
     s_cur = np.zeros((m, size))
-    s_cur[:, 2 * n:] = np.eye(m)
+    s_cur[:, 2 * n:2 * n + m] = np.eye(m)
     params = build_params(sim.layout, gains)
     col = lambda f: np.array([f(p) for p in params])  # noqa: E731
     kp, ki, kd, ka, kc = (col(lambda p, k=k: getattr(p.gains, k)) for k in ("kp", "ki", "kd", "ka", "kc"))
@@ -123,16 +120,26 @@ def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_type: str = "ems",
-                    overrides: dict | None = None) -> StabilityReport:
-    """Eigenvalue check of ``vehicle`` (name or path) with ``gains`` (default: vehicle's set)."""
+                    overrides: dict | None = None, guideway=None) -> StabilityReport:
+    """Eigenvalue check of ``vehicle`` (name or path) with ``gains`` (default: vehicle's set).
+
+    ``guideway`` (a :class:`~maglev_sim.guideway.GuidewaySpec`, name or path) couples the
+    vehicle at rest to a flexible guideway (e.g. a bench beam on springs): the
+    linearisation then includes the beam's modes under the static vehicle.
+    """
 
     model = load_vehicle(vehicle)
     gain_set = gains if isinstance(gains, GainSet) else load_gains(gains or model.name)
     gain_set = gain_set.for_magnet_type(magnet_type)
     if overrides:
         gain_set = gain_set.with_overrides(overrides)
+    if isinstance(guideway, str):
+        from .guideway import load_guideway
+
+        guideway = load_guideway(guideway)
     sim = Simulation(model, SimulationSettings(magnet_type=magnet_type,
-                                               control_period=gain_set.control_period))
+                                               control_period=gain_set.control_period,
+                                               guideway=guideway))
     a_cl, phi_cl = closed_loop_matrices(sim, gain_set)
     return StabilityReport(vehicle=model.name, magnet_type=magnet_type,
                            continuous_eigenvalues=np.linalg.eigvals(a_cl),
