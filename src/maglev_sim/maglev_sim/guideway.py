@@ -418,7 +418,7 @@ class GuidewayCoupling:
     def reset(self) -> None:
         """Guideway in static equilibrium under the vehicle's static forces; the vehicle
         lowered rigidly with it (exact for a bench, where every point sees the same rail)."""
-        sim, k = self.sim, self._k
+        sim = self.sim
         self.beam.reset()
         x = self.positions(0.0)
         self.beam.set_static(self.loads(sim._work[2]), x)
@@ -433,7 +433,6 @@ class GuidewayCoupling:
         w, rate = self.beam.deflection(x, self.speed)
         self._set_columns(w, rate, 0.0)
         sim._deriv, sim._work = _evaluate(sim, sim.y, sim.nominal_voltage, 0.0)
-        _ = k
 
     # -------------------------------------------------------------- schemes
     def advance(self, u: np.ndarray) -> tuple[int, int, int]:
