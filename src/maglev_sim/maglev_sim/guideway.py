@@ -55,9 +55,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from maglev_common.validation import ConfigError, Fields, load_named_yaml, packaged_names
+
+from . import kernel
 
 __all__ = [
     "DIRECTIONS",
@@ -73,6 +76,137 @@ __all__ = [
 DIRECTIONS = ("vertical", "lateral")  # index = kernel track channel of the loading points
 SCHEMES = ("staggered", "monolithic")
 _MAX_SPANS = 100_000
+_jit = numba.njit(cache=True, nogil=True)
+
+
+# ------------------------------------------------------------------------ compiled core
+@_jit
+def _locate(starts, lengths, x):
+    """(span index clipped to the layout, position in it, whether x lies on it)."""
+    lo, hi = 0, starts.shape[0]
+    while hi - lo > 1:  # last start <= x
+        mid = (lo + hi) // 2
+        if starts[mid] <= x:
+            lo = mid
+        else:
+            hi = mid
+    s = x - starts[lo]
+    return lo, s, 0.0 <= s <= lengths[lo]
+
+
+@_jit
+def _shape(bench, n, s, length):
+    """phi_n and d phi_n / dx at ``s`` on a span (bench: the rigid beam, 1 and 0)."""
+    if bench:
+        return 1.0, 0.0
+    k = (n + 1) * math.pi / length
+    return math.sin(k * s), k * math.cos(k * s)
+
+
+@_jit
+def modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, dt, vel,
+               w, rate):
+    """The guideway step (see :meth:`Guideway.step`): advance the modal state ``q, qd``
+    (directions, spans, modes) over ``dt`` with point ``loads`` held at their mid-step
+    positions, then write deflection and rate at the end positions into ``w, rate``.
+    Modal forces of the step go to ``mf``. Only the spans from ``behind`` spans behind the
+    rearmost point to the foremost one are integrated (the sliding window)."""
+    p11, p12, p21, p22, g1, g2 = maps
+    nd, nj, nm = q.shape
+    m = x.shape[0]
+    jmin, jmax = nj, -1
+    for k in range(m):
+        for xx in (x[k], x[k] + vel * dt):
+            j, _, _ = _locate(starts, lengths, xx)
+            jmin, jmax = min(jmin, j), max(jmax, j)
+    lo, hi = max(0, jmin - behind), jmax + 1
+    mf[:] = 0.0
+    for k in range(m):
+        d = slot[k]
+        if d < 0:
+            continue
+        j, s, on = _locate(starts, lengths, x[k] + 0.5 * vel * dt)
+        if not on:
+            continue
+        for n in range(nm):
+            mf[d, j, n] += loads[k] * _shape(bench, n, s, lengths[j])[0]
+    for d in range(nd):
+        for j in range(lo, hi):
+            for n in range(nm):
+                a = mf[d, j, n] / mass[d, j, n]
+                q0, v0 = q[d, j, n], qd[d, j, n]
+                q[d, j, n] = p11[d, j, n] * q0 + p12[d, j, n] * v0 + g1[d, j, n] * a
+                qd[d, j, n] = p21[d, j, n] * q0 + p22[d, j, n] * v0 + g2[d, j, n] * a
+    for k in range(m):
+        w[k] = 0.0
+        rate[k] = 0.0
+        d = slot[k]
+        if d < 0:
+            continue
+        j, s, on = _locate(starts, lengths, x[k] + vel * dt)
+        if not on:
+            continue
+        for n in range(nm):
+            phi, dphi = _shape(bench, n, s, lengths[j])
+            w[k] += q[d, j, n] * phi
+            rate[k] += qd[d, j, n] * phi + vel * q[d, j, n] * dphi
+
+
+@_jit
+def _capture(work, par, sign, speed, t, loads, x):
+    """Loads and positions at the start of an exchange step (forces of the state at t)."""
+    for k in range(loads.shape[0]):
+        loads[k] = sign[k] * work[2, k]
+        x[k] = par[k, kernel.P_X0] + speed * t
+
+
+@_jit
+def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat,
+              par, ipar, speed, track, magnets_on, gw):
+    """Guideway step over [t, t + period] from the captured loads; the new deflection
+    goes to the kernel's columns and the vehicle's derivative and per-point values are
+    evaluated again with it. Returns the kernel status of the new state."""
+    q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, w, rate = gw
+    modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, period,
+               speed, w, rate)
+    t1 = t + period
+    for k in range(m):
+        par[k, kernel.P_GW] = w[k]
+        par[k, kernel.P_GWRATE] = rate[k]
+        par[k, kernel.P_GWT0] = t1
+    kernel.rhs(t1, y, u, scratch, work, n, m, minv, fpre, kmat, cmat, gmat, jmat, par, ipar,
+               speed, track, magnets_on)
+    for r in range(scratch.shape[0]):
+        deriv[r] = scratch[r]
+    return kernel._check(work, par, m)
+
+
+@_jit
+def run_loop_staggered(y, step0, nsteps, period, nsub, h, deriv, work, n, m, minv, fpre, kmat,
+                       cmat, gmat, jmat, par, ipar, speed, track, magnets_on, smat, pid, integral,
+                       every, rec, u_hold, scratch, sign, gw):
+    """:func:`kernel.run_loop` one control step at a time with the guideway exchange after
+    each (the staggered scheme, compiled). ``u_hold`` stands in for the held voltages in
+    the re-evaluation (it only affects the current derivative, which no sample reads)."""
+    loads, x = gw[10], gw[11]
+    nrec = 0
+    for j in range(nsteps):
+        step = step0 + j
+        t = step * period
+        _capture(work, par, sign, speed, t, loads, x)
+        sub = (rec[0][nrec:], rec[1][nrec:], rec[2][nrec:], rec[3][nrec:], rec[4][nrec:],
+               rec[5][nrec:], rec[6][nrec:], rec[7][nrec:], rec[8][nrec:], rec[9][nrec:])
+        status, k, _, done, got = kernel.run_loop(
+            y, step, 1, period, nsub, h, deriv, work, n, m, minv, fpre, kmat, cmat, gmat, jmat,
+            par, ipar, speed, track, magnets_on, smat, pid, integral, every, sub)
+        nrec += got
+        if status != kernel.STATUS_OK:
+            return status, k, j + 1, done, nrec
+        status, k = _exchange(t, period, y, u_hold, deriv, work, scratch, n, m, minv, fpre, kmat,
+                              cmat, gmat, jmat, par, ipar, speed, track, magnets_on, gw)
+        if status != kernel.STATUS_OK:
+            return status, k, j + 1, nsub, nrec
+    return kernel.STATUS_OK, -1, nsteps, nsub, nrec
 
 
 @dataclass(frozen=True)
@@ -223,6 +357,7 @@ class Guideway:
         self._nmode = np.arange(1, nm + 1) * math.pi
         self._zoh_dt = None
         self._zoh_maps: tuple[np.ndarray, ...] = ()
+        self.q = None
         self.reset()
 
     # ---------------------------------------------------------------- layout
@@ -253,9 +388,13 @@ class Guideway:
 
     def reset(self) -> None:
         """Guideway at rest in its dead-load state."""
-        self.q = np.zeros_like(self.omega)
-        self.qd = np.zeros_like(self.omega)
-        self.modal_force = np.zeros_like(self.omega)
+        if getattr(self, "q", None) is None:
+            self.q = np.zeros_like(self.omega)
+            self.qd = np.zeros_like(self.omega)
+            self.modal_force = np.zeros_like(self.omega)
+        self.q[...] = 0.0
+        self.qd[...] = 0.0
+        self.modal_force[...] = 0.0
         self.time = 0.0
 
     # ---------------------------------------------------------------- shapes
@@ -317,33 +456,32 @@ class Guideway:
         Returns (w, w_dot) at the points' positions at the end of the step.
         This is the co-simulation step: the state it needs lives in this object.
         """
-        x = np.asarray(positions, dtype=np.float64)
-        x_mid = x + 0.5 * velocity * dt
-        x_end = x + velocity * dt
-        lo, hi = self.window(x, x_end)
+        gw = self.compiled(dt)
+        gw[10][:] = loads
+        gw[11][:] = positions
+        modal_step(*gw[:12], float(dt), float(velocity), gw[12], gw[13])
+        self.time += dt
+        return gw[12].copy(), gw[13].copy()
+
+    def compiled(self, dt: float) -> tuple:
+        """The state and maps handed to :func:`modal_step` (arrays shared with this object;
+        slots 10-13 are the loads, positions, w and rate buffers)."""
         if self._zoh_dt != dt:
             self._zoh_maps = _zoh(self.omega, self.spec.damping_ratio, dt)
             self._zoh_dt = dt
-        p11, p12, p21, p22, g1, g2 = (a[:, lo:hi] for a in self._zoh_maps)
-        f = self.modal_forces(loads, x_mid, lo, hi)
-        acc = f / self.mass[:, lo:hi]
-        q, qd = self.q[:, lo:hi], self.qd[:, lo:hi]
-        q_new = p11 * q + p12 * qd + g1 * acc
-        qd_new = p21 * q + p22 * qd + g2 * acc
-        q[...] = q_new
-        qd[...] = qd_new
-        self.modal_force[...] = 0.0
-        self.modal_force[:, lo:hi] = f
-        self.time += dt
-        return self.deflection(x_end, velocity)
+            m = self.channels.size
+            self._buffers = (np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m))
+        return (self.q, self.qd, self.modal_force, self._zoh_maps, self.mass, self.starts,
+                self.lengths, self.spec.kind == "bench", self.point_slot,
+                0 if self.spec.kind == "bench" else self.spec.window_behind, *self._buffers)
 
     def set_static(self, loads, positions) -> None:
         """Put the guideway at rest in static equilibrium under ``loads`` (modal statics)."""
         lo, hi = 0, self.n_spans
         f = self.modal_forces(loads, positions, lo, hi)
-        self.q = f / (self.mass * self.omega ** 2)
-        self.qd = np.zeros_like(self.q)
-        self.modal_force = f
+        self.q[...] = f / (self.mass * self.omega ** 2)
+        self.qd[...] = 0.0
+        self.modal_force[...] = f
 
     def modal_acceleration(self, q: np.ndarray, qd: np.ndarray, f: np.ndarray, lo: int = 0,
                            hi: int | None = None) -> np.ndarray:
@@ -386,8 +524,6 @@ class GuidewayCoupling:
     beam: Guideway = field(init=False)
 
     def __post_init__(self) -> None:
-        from . import kernel
-
         if self.scheme not in SCHEMES:
             raise ValueError(f"guideway scheme must be one of {SCHEMES}, got {self.scheme!r}")
         self._k = kernel
@@ -400,6 +536,8 @@ class GuidewayCoupling:
         extent = (float(self.x0.min()) - 1.0, float(self.x0.max()) + reach + 1.0)
         self.beam = Guideway(self.spec, sim.model.track_channel, extent)
         self.lev = sim.model.kind_mask("levitation")
+        self.u_hold = sim.nominal_voltage.copy()
+        self._scratch = np.zeros(2 * sim.model.n_dof + sim.model.n_cp)
 
     def positions(self, t: float) -> np.ndarray:
         """Track positions of the control points at time ``t``."""
@@ -442,18 +580,31 @@ class GuidewayCoupling:
         return self._monolithic(u)
 
     def _staggered(self, u: np.ndarray) -> tuple[int, int, int]:
+        """Vehicle over the period with the guideway's last answer, then the guideway step
+        from the forces at the period's start (the same compiled pieces as the fused loop)."""
         sim, k = self.sim, self._k
         t, period = sim.time, sim.control_period
-        loads = self.loads(sim._work[2])  # forces of the state at t: the previous exchange
+        gw = self.beam.compiled(period)
         args = sim.system.args()
+        _capture(sim._work, sim.system.par, self.sign, self.speed, t, gw[10], gw[11])
         status, kk, done = k.advance(sim.y, t, u, sim.substeps, sim.h, sim._deriv, sim._work, *args)
         if status != k.STATUS_OK:
             return status, kk, done
-        w, rate = self.beam.step(loads, self.positions(t), period, self.speed)
-        self._set_columns(w, rate, t + period)
-        k.rhs(t + period, sim.y, u, sim._deriv, sim._work, *args)
-        status, kk = k._check(sim._work, sim.system.par, sim.model.n_cp)
+        status, kk = _exchange(t, period, sim.y, u, sim._deriv, sim._work, self._scratch,
+                               *args, gw)
+        self.beam.time = t + period
         return status, kk, sim.substeps
+
+    def run_fused(self, pid: tuple, integral: np.ndarray, nsteps: int, every: int, rec: tuple
+                  ) -> tuple[int, int, int, int, int]:
+        """Compiled staggered loop of ``nsteps`` control steps (see :func:`run_loop_staggered`)."""
+        sim = self.sim
+        gw = self.beam.compiled(sim.control_period)
+        out = run_loop_staggered(sim.y, sim.step, nsteps, sim.control_period, sim.substeps, sim.h,
+                                 sim._deriv, sim._work, *sim.system.args(), sim._smat, pid,
+                                 integral, every, rec, self.u_hold, self._scratch, self.sign, gw)
+        self.beam.time = (sim.step + out[2]) * sim.control_period
+        return out
 
     def _monolithic(self, u: np.ndarray) -> tuple[int, int, int]:
         """Vehicle and the window's modal coordinates in one RK4 state."""

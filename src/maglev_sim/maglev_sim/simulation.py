@@ -368,8 +368,8 @@ class Simulation:
         return self._fail(status, k, done)
 
     def _run_coupled(self, bank: Any, nsteps: int, every: int, rec: tuple) -> tuple[list[Event], int]:
-        """:meth:`run_with_bank` over a flexible guideway: the guideway exchange runs in
-        Python between control periods, the control law is the bank's compiled one."""
+        """:meth:`run_with_bank` for the monolithic scheme (a Python RK4 over vehicle and
+        beam modes; the reference, not fast), with the bank's compiled control law."""
         n, m = self.model.n_dof, self.model.n_cp
         pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
                bank.imax, bank.r, bank.kc, bank.umax)
@@ -411,13 +411,18 @@ class Simulation:
         """
         if self.finished:
             raise RuntimeError("simulation already ended")
-        if self.guideway is not None:
+        if self.guideway is not None and self.guideway.scheme == "monolithic":
             return self._run_coupled(bank, nsteps, every, rec)
         pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
                bank.imax, bank.r, bank.kc, bank.umax)
-        status, k, steps, done, nrec = kernel.run_loop(
-            self.y, self.step, nsteps, self.control_period, self.substeps, self.h, self._deriv,
-            self._work, *self.system.args(), self._smat, pid, bank.integral, every, rec)
+        if self.guideway is not None:
+            status, k, steps, done, nrec = self.guideway.run_fused(pid, bank.integral, nsteps,
+                                                                   every, rec)
+        else:
+            status, k, steps, done, nrec = kernel.run_loop(
+                self.y, self.step, nsteps, self.control_period, self.substeps, self.h,
+                self._deriv, self._work, *self.system.args(), self._smat, pid, bank.integral,
+                every, rec)
         if status == kernel.STATUS_OK:
             self.step += steps
             return [], nrec

@@ -236,3 +236,23 @@ def test_light_stiff_bench_does_not_converge() -> None:
     res = run(sc)
     gap = np.abs(res.series["gap"] - 0.008).max(axis=1)
     assert not res.ok or gap[-1] > 100 * gap[0]  # a growing oscillation from a micrometre
+
+
+def test_staggered_fused_equals_stepwise() -> None:
+    """Over a flexible guideway the compiled loop and the per-point controller loop (the one
+    the ROS network mirrors) still agree bit for bit."""
+    sc = scenario_from({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 0.3,
+                        "guideway": "hs77_guideway",
+                        "track": {"components": [{"type": "harmonic", "direction": "lateral",
+                                                  "wavelength": 40.0, "amplitude": 0.002}]}})
+    fused, stepwise = run(sc, mode="fused"), run(sc, mode="stepwise")
+    assert fused.ok and stepwise.ok
+    for key, value in fused.series.items():
+        assert np.array_equal(value, stepwise.series[key]), key
+    rigid = run(scenario_from({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 0.3,
+                               "track": sc.settings.track and {"components": [
+                                   {"type": "harmonic", "direction": "lateral", "wavelength": 40.0,
+                                    "amplitude": 0.002}]}}))
+    guid = np.array([c["kind"] == "guidance" for c in fused.layout])
+    # the guidance magnets load the lateral bending: their gaps feel the guideway
+    assert np.abs(fused.series["gap"][:, guid] - rigid.series["gap"][:, guid]).max() > 1e-7
