@@ -61,7 +61,8 @@ def convergence(case: str, duration: float, periods: list[float]) -> list[dict]:
         t0 = time.perf_counter()
         stag = run(_scenario(data, guideway_scheme="staggered", **common))
         t_stag = time.perf_counter() - t0
-        g_m, g_s = mono.series["gap"], stag.series["gap"]
+        n = min(len(mono.series["gap"]), len(stag.series["gap"]), len(rigid))
+        g_m, g_s, rigid = mono.series["gap"][:n], stag.series["gap"][:n], rigid[:n]
         rows.append({
             "case": case, "exchange_step_s": period, "duration_s": duration,
             "max_gap_difference_m": float(np.abs(g_s - g_m).max()),
@@ -100,13 +101,13 @@ def main() -> int:
     p.add_argument("--speed-duration", type=float, default=3.0)
     p.add_argument("--repeat", type=int, default=2)
     args = p.parse_args()
-    table = convergence("ls20", args.duration, [2e-3, 1e-3, 5e-4])
+    table = convergence("ls20", args.duration, [1e-3, 5e-4, 2.5e-4])
     table += convergence("hs77", min(args.duration, 0.3), [1e-3, 5e-4])
     print("staggered vs monolithic (max gap difference over the run)")
     print(f"{'case':6} {'exchange step':>14} {'max |stag - mono|':>18} {'|flex - rigid|':>15}")
     for r in table:
         print(f"{r['case']:6} {r['exchange_step_s'] * 1e3:11.2f} ms {r['max_gap_difference_m'] * 1e6:15.4f} um "
-              f"{r['flexible_minus_rigid_m'] * 1e6:12.3f} um")
+              f"{r['flexible_minus_rigid_m'] * 1e6:12.3f} um" + ("" if r["ok"] else "  (a run ended early)"))
     speeds = [speed(c, args.speed_duration, args.repeat) for c in SPEED]
     for s in speeds:
         print(f"{s['case']}: rigid {s['rigid_real_time_factor']:.1f}x real time, flexible (staggered) "
