@@ -10,7 +10,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={PACKAGE: ["vehicles/*.yaml", "scenarios/*.yaml", "guideways/*.yaml"]},
+    package_data={PACKAGE: ["vehicles/*.yaml", "scenarios/*.yaml", "guideways/*.yaml", "sweeps/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -28,6 +28,7 @@ setup(
             "simulator = maglev_sim.simulator_node:main",
             "run_scenario = maglev_sim.cli:main",
             "stability_check = maglev_sim.stability:main",
+            "guideway_sweep = maglev_sim.guideway_sweep:main",
         ],
     },
 )

@@ -9,13 +9,11 @@ import numpy as np
 import pytest
 from simtools import scenario_from
 
-from maglev_common.validation import ConfigError, load_named_yaml
-from maglev_control.gains import make_bank
+from maglev_common.validation import ConfigError
 from maglev_sim.guideway import Guideway, available_guideways, build_guideway, load_guideway
+from maglev_sim.guideway_sweep import load_grid, main, run_grid
 from maglev_sim.runner import run
-from maglev_sim.simulation import Simulation
 from maglev_sim.stability import check_stability
-from maglev_sim.vehicle import build_vehicle
 
 
 def _span(length=25.0, ei=4.22e10, mass=4775.0, modes=10, zeta=0.0, count=1):
@@ -167,26 +165,9 @@ def test_staggered_converges_to_monolithic() -> None:
 # ---------------------------------------------------------------- seed 003 trends
 def _girder_pass(carbody_mass: float, speed_kmh: float) -> tuple[float, float]:
     """Max mid-span deflection and acceleration of span 1 while ls20 crosses it."""
-    sc = scenario_from({"vehicle": "ls20", "speed_kmh": speed_kmh, "duration": 1.0,
-                        "guideway": "ls20_girder", "guideway_start": 8.0})
-    if carbody_mass != 25000.0:  # seed 003's vehicles differ in car-body load
-        data, source = load_named_yaml("maglev_sim", "vehicles", "ls20", None, "vehicle", "vehicle")
-        assert data["bodies"][0]["name"] == "carbody"
-        data["bodies"][0]["mass"] = carbody_mass
-        sc = replace(sc, model=build_vehicle(data, source))
-    v = speed_kmh / 3.6
-    duration = (8.0 + 25.0 + 7.0) / v
-    sc = replace(sc, settings=replace(sc.settings, duration=duration))
-    sim = Simulation(sc.model, sc)
-    bank = make_bank(sim.layout, sc.gains)
-    x_mid = 8.0 + 12.5
-    w_max, a_max = 0.0, 0.0
-    for _ in range(int(duration / sim.control_period)):
-        f = sim.sample()
-        assert sim.advance(bank.update(f.gap, f.gap_rate, f.accel, f.current)) == []
-        w, _, a = sim.guideway.beam.response(x_mid)
-        w_max, a_max = max(w_max, w), max(a_max, abs(a))
-    return w_max, a_max
+    grid = load_grid("ls20_girder_speed_load")
+    out = run_grid({**grid, "speeds_kmh": [speed_kmh], "masses": [carbody_mass]})[0]
+    return out["max_deflection_m"], out["max_acceleration_ms2"]
 
 
 @pytest.mark.slow
@@ -256,3 +237,19 @@ def test_staggered_fused_equals_stepwise() -> None:
     guid = np.array([c["kind"] == "guidance" for c in fused.layout])
     # the guidance magnets load the lateral bending: their gaps feel the guideway
     assert np.abs(fused.series["gap"][:, guid] - rigid.series["gap"][:, guid]).max() > 1e-7
+
+
+def test_guideway_sweep_cli_writes_csv_and_figure(tmp_path) -> None:
+    """A small grid through the CLI: one row per case, heavier load deflects more; a figure."""
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("base: {vehicle: ls20, guideway: ls20_girder, guideway_start: 8.0}\n"
+                    "speeds_kmh: [100.0]\nmasses: [20000.0, 35000.0]\n", encoding="utf-8")
+    assert main([str(grid), "-o", str(tmp_path / "out")]) == 0
+    rows = (tmp_path / "out" / "results.csv").read_text().splitlines()
+    assert len(rows) == 3
+    light, heavy = (float(r.split(",")[2]) for r in rows[1:])
+    assert heavy > light > 0.0
+    assert (tmp_path / "out" / "span_response.png").stat().st_size > 1000
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("base: {vehicle: ls20}\nspeeds_kmh: [100.0]\nmasses: [1.0]\n", encoding="utf-8")
+    assert main([str(bad), "-o", str(tmp_path / "bad")]) == 2
