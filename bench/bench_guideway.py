@@ -31,8 +31,8 @@ from maglev_sim.runner import run
 from maglev_sim.scenario import parse_scenario
 
 CONVERGENCE = {
-    "ls20": {"vehicle": "ls20", "speed_kmh": 100.0, "guideway": "ls20_girder", "guideway_start": 0.0},
-    "hs77": {"vehicle": "hs77", "speed_kmh": 600.0, "guideway": "hs77_guideway"},
+    "ls20": {"vehicle": "ls20", "speed_kmh": 100.0, "guideway": "ls20_girder", "guideway_start": 8.0},
+    "hs77": {"vehicle": "hs77", "speed_kmh": 600.0, "guideway": "hs77_guideway", "guideway_start": 15.0},
 }
 SPEED = {
     "hs77": {"vehicle": "hs77", "speed_kmh": 600.0, "guideway": "hs77_guideway",
@@ -102,7 +102,7 @@ def main() -> int:
     p.add_argument("--repeat", type=int, default=2)
     args = p.parse_args()
     table = convergence("ls20", args.duration, [1e-3, 5e-4, 2.5e-4])
-    table += convergence("hs77", min(args.duration, 0.3), [1e-3, 5e-4])
+    table += convergence("hs77", min(args.duration, 0.3), [1e-3, 5e-4, 2.5e-4])
     print("staggered vs monolithic (max gap difference over the run)")
     print(f"{'case':6} {'exchange step':>14} {'max |stag - mono|':>18} {'|flex - rigid|':>15}")
     for r in table:

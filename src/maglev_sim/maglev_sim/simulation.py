@@ -486,7 +486,7 @@ class Simulation:
         """Linearised plant ``dy/dt = A dy + B du`` about the static equilibrium (smooth track).
 
         Over a flexible guideway the state is ``[y, q_beam, qd_beam]`` about the
-        initial (static) state of the coupled system.
+        initial (static) state of the coupled system (the simulation is reset).
         """
         if self.guideway is not None:
             return self._coupled_jacobians()
