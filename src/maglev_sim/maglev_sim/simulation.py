@@ -437,18 +437,7 @@ class Simulation:
         n, m, nb = self.model.n_dof, self.model.n_cp, gw.beam.q.size
         scale = np.concatenate([np.full(n, 1e-7), np.full(n, 1e-6), np.full(m, 1e-4),
                                 np.full(nb, 1e-7), np.full(nb, 1e-6)])
-        f = gw.coupled_rhs
-        a = np.empty((z0.size, z0.size))
-        for j in range(z0.size):
-            d = np.zeros(z0.size)
-            d[j] = scale[j]
-            a[:, j] = (f(z0 + d, u0)[0] - f(z0 - d, u0)[0]) / (2 * scale[j])
-        b = np.zeros((z0.size, m))
-        for j in range(m):
-            du = np.zeros(m)
-            du[j] = 1e-3
-            b[:, j] = (f(z0, u0 + du)[0] - f(z0, u0 - du)[0]) / 2e-3
-        return a, b
+        return _central_jacobians(lambda z, u: gw.coupled_rhs(z, u)[0], z0, u0, scale)
 
     def gap_jacobians(self) -> tuple[np.ndarray, np.ndarray]:
         """Rows of the gap and gap rate over the linearised state (see :meth:`jacobians`)."""
@@ -495,18 +484,24 @@ class Simulation:
                               magnets_on=not self.settings.mechanical_only)
         y0 = np.concatenate([self.q_static, np.zeros(self.model.n_dof), self.i_static])
         u0 = self.nominal_voltage
-        size = y0.size
         n, m = self.model.n_dof, self.model.n_cp
         scale = np.concatenate([np.full(n, 1e-7), np.full(n, 1e-6), np.full(m, 1e-4)])
-        a = np.empty((size, size))
-        for j in range(size):
-            d = np.zeros(size)
-            d[j] = scale[j]
-            a[:, j] = (evaluate(system, y0 + d, u0)[0] - evaluate(system, y0 - d, u0)[0]) / (2 * scale[j])
-        b = np.zeros((size, m))
-        for j in range(m):
-            du = np.zeros(m)
-            du[j] = 1e-3
-            b[:, j] = (evaluate(system, y0, u0 + du)[0] - evaluate(system, y0, u0 - du)[0]) / 2e-3
-        return a, b
+        return _central_jacobians(lambda y, u: evaluate(system, y, u)[0], y0, u0, scale)
+
+
+def _central_jacobians(f, y0: np.ndarray, u0: np.ndarray, scale: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Central differences of ``f(y, u)``: (df/dy with steps ``scale``, df/du with 1 mV)."""
+    size, m = y0.size, u0.size
+    a = np.empty((size, size))
+    for j in range(size):
+        d = np.zeros(size)
+        d[j] = scale[j]
+        a[:, j] = (f(y0 + d, u0) - f(y0 - d, u0)) / (2 * scale[j])
+    b = np.zeros((size, m))
+    for j in range(m):
+        du = np.zeros(m)
+        du[j] = 1e-3
+        b[:, j] = (f(y0, u0 + du) - f(y0, u0 - du)) / 2e-3
+    return a, b
 
