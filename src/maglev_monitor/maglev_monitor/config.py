@@ -25,6 +25,7 @@ import yaml
 from .alarm import AlarmThresholds
 from .cdn import RULES, CdnComponent
 from .dn import DnParams
+from .methods import DEFAULT_METHOD, method_problem
 
 DEFAULT_VEHICLE = "hs77"
 #: Packaged configurations, one per vehicle model, named after it (config/<vehicle>.yaml).
@@ -76,6 +77,7 @@ class ChannelConfig:
     source: ChannelSource
     rate_hz: float  #: rate the channel is decimated to before the DN
     noise_floor: float = 0.0  #: RMS (channel units) below which a window is too quiet for a DN
+    band_hz: float = 0.0  #: upper edge of the band the channel monitors (method bandlimit; 0: none)
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,7 @@ class MonitorConfig:
     cdn: CdnConfig
     alarm: AlarmThresholds
     dn: DnParams
+    method: str = DEFAULT_METHOD  #: DN method (see maglev_monitor.methods)
 
     @property
     def window_samples(self) -> int:
@@ -179,6 +182,14 @@ def _dn_params(node: _Node) -> DnParams:
     return DnParams(**values)
 
 
+def _method(node: _Node) -> str:
+    method = node.text("method", DEFAULT_METHOD)
+    problem = method_problem(method)
+    if problem:
+        node.fail("method", f"{method!r}: {problem}")
+    return method
+
+
 def _alarm(node: _Node) -> AlarmThresholds:
     defaults = AlarmThresholds()
     args = {k: node.number(k, getattr(defaults, k), minimum=0)
@@ -218,8 +229,11 @@ def _channel(node: _Node, source_rate: float) -> ChannelConfig:
     ratio = Fraction(rate / source_rate).limit_denominator(10_000)
     if not math.isclose(float(ratio) * source_rate, rate, rel_tol=1e-9):
         node.fail("rate_hz", f"{rate} is not a rational fraction of {source_rate}")
+    band = node.number("band_hz", 0.0, minimum=0)
+    if band >= rate / 2:
+        node.fail("band_hz", f"{band} is not below the Nyquist frequency {rate / 2:g} of rate_hz {rate:g}")
     channel = ChannelConfig(node.text("name"), node.text("role"), source, rate,
-                            node.number("noise_floor", 0.0, minimum=0))
+                            node.number("noise_floor", 0.0, minimum=0), band)
     node.done()
     return channel
 
@@ -291,6 +305,7 @@ def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
         cdn=_cdn(root.child("cdn"), set(names)),
         alarm=_alarm(root.child("alarm", {})),
         dn=_dn_params(root.child("dn", {})),
+        method=_method(root),
     )
     root.done()
     return config

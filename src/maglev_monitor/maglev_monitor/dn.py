@@ -27,6 +27,7 @@ import emd
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
+from scipy.signal import butter, sosfiltfilt
 
 from .critical import FloatArray, refined_extrema, zero_crossings
 from .gzc import GzcError, generalized_zero_crossing
@@ -52,6 +53,12 @@ class DnParams:
     max_upsample: int = 8  #: upper bound on that upsampling factor
     extend_fraction: float = 0.25  #: mirror this fraction of the window past each end
     deviation_cap: float = 1.0  #: bound on each sample's weighted relative frequency deviation (0: none)
+    band_factor: float = 0.0  #: method bandlimit: low-pass each IMF at this many times its mean frequency
+    band_order: int = 8  #: Butterworth order of the band-limiting low-passes (applied forward and backward)
+    amplitude_floor: float = 0.0  #: method floor: samples with IA below this times the IMF's median IA are left out
+    surrogates: int = 19  #: method surrogate: phase-randomised surrogates per window
+    surrogate_quantile: float = 0.95  #: a DN above this quantile of the surrogates' is significant
+    surrogate_gate: float = 0.05  #: DNs at or below this are not tested (no alarm possible; saves the cost)
 
 
 @dataclass(frozen=True)
@@ -66,18 +73,51 @@ class ImfDn:
     trim_samples: int  #: samples dropped at each end
 
 
+#: Why a DN is what it is (``DnResult.status``; the values of ``ChannelDn.status``).
+VALID, NOT_SIGNIFICANT, BELOW_FLOOR, TOO_SHORT, INVALID = "valid", "not_significant", "below_floor", "too_short", "invalid"
+STATUSES = (VALID, NOT_SIGNIFICANT, BELOW_FLOOR, TOO_SHORT, INVALID)
+
+
 @dataclass(frozen=True)
 class DnResult:
-    """DN of one window: a value, or invalid with the reason."""
+    """DN of one window: a value, or invalid with the reason.
+
+    ``status`` says why the value is what it is: ``valid``; ``not_significant``
+    (the surrogate test found no more DN than a linear process with the
+    window's spectrum gives: ``value`` is 0, ``raw`` the measured DN);
+    ``below_floor`` (too quiet), ``too_short`` (too few samples or waves) and
+    ``invalid`` (anything else) carry no value.
+    """
 
     value: float
     valid: bool
     reason: str = ""
     imfs: tuple[ImfDn, ...] = field(default_factory=tuple)
+    status: str = VALID
+    raw: float = float("nan")  #: DN before any significance gate (NaN when not valid)
 
     @classmethod
-    def invalid(cls, reason: str) -> DnResult:
-        return cls(float("nan"), False, reason)
+    def invalid(cls, reason: str, status: str = "") -> DnResult:
+        return cls(float("nan"), False, reason, status=status or status_of(reason))
+
+
+def describe_result(result) -> str:
+    """Operator text of a DN or CDN: the value and why it is what it is (log lines, diagnostics)."""
+    status = getattr(result, "status", VALID if result.valid else INVALID)
+    if not result.valid:
+        return f"not available, {status.replace('_', ' ')} ({result.reason})"
+    if status == NOT_SIGNIFICANT:
+        return f"{result.value:.3f}, not significant ({result.reason})"
+    return f"{result.value:.3f}" + (f" ({result.reason})" if result.reason else "")
+
+
+def status_of(reason: str) -> str:
+    """Status of an invalid window from its reason text (see ``check_window``)."""
+    if reason.startswith(("too short", "too few extrema", "no analysable IMF")):
+        return TOO_SHORT
+    if reason.startswith(("quiet", "flat")):
+        return BELOW_FLOOR
+    return INVALID
 
 
 def dn_stage(
@@ -156,8 +196,20 @@ def mirror_extend(x: FloatArray, fraction: float) -> tuple[FloatArray, int]:
     return values, length
 
 
-def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0) -> FloatArray:
-    """IMFs of x as columns, residual excluded (emd.sift.sift, quietly).
+#: Sifts a method can name: emd's plain, ensemble (EEMD), complete-ensemble (CEEMDAN) and masked sift.
+SIFTS = {
+    "sift": lambda x, n: emd.sift.sift(x, max_imfs=n, verbose="CRITICAL"),
+    "ensemble": lambda x, n: emd.sift.ensemble_sift(x, nensembles=8, ensemble_noise=0.2, noise_seed=1,
+                                                    max_imfs=n, verbose="CRITICAL"),
+    "complete_ensemble": lambda x, n: emd.sift.complete_ensemble_sift(x, nensembles=8, ensemble_noise=0.2,
+                                                                      noise_seed=1, max_imfs=n,
+                                                                      verbose="CRITICAL")[0],
+    "mask": lambda x, n: emd.sift.mask_sift(x, max_imfs=n, verbose="CRITICAL"),
+}
+
+
+def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0, kind: str = "sift") -> FloatArray:
+    """IMFs of x as columns, residual excluded (emd's ``kind`` of sift, quietly).
 
     With ``extend_fraction`` > 0 the window is mirror-extended first (see
     ``mirror_extend``) and the IMFs cropped back to x's samples.
@@ -165,7 +217,7 @@ def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0) -> FloatArr
     xe, offset = mirror_extend(x, extend_fraction)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        imfs = emd.sift.sift(xe, max_imfs=max_imfs, verbose="CRITICAL")
+        imfs = SIFTS[kind](xe, max_imfs)
     imfs = imfs[offset:offset + x.size]
     return imfs[:, :-1] if imfs.shape[1] > 1 else imfs
 
@@ -214,16 +266,42 @@ def imf_dn(imf: FloatArray, fs: float, params: DnParams, trim: int) -> tuple[flo
 
     Raises QuadratureError/GzcError/ValueError when the IMF cannot be analysed.
     """
+    if params.band_factor > 0.0:
+        imf = band_limit(imf, fs, params)
     factor = upsample_factor(imf, params)
     imf, fs, trim = upsample(imf, factor), fs * factor, trim * factor
     q = direct_quadrature(imf, fs, params.normalise_max_iter, params.normalise_tol)
     f_z, a_z = generalized_zero_crossing(imf).on_grid(imf.size, fs)
-    keep = slice(trim, imf.size - trim)
+    keep = np.zeros(imf.size, dtype=bool)
+    keep[trim:imf.size - trim] = True
     f_dom = float(np.median(f_z[keep]))
     if not f_dom > 0.0:
         raise ValueError("no positive mean frequency")
+    if params.amplitude_floor > 0.0:
+        keep &= q.amplitude >= params.amplitude_floor * float(np.median(q.amplitude[keep]))
+        if np.count_nonzero(keep) < params.min_kept_samples:
+            raise ValueError("below the amplitude floor")
     value = dn_stage(q.frequency[keep], q.amplitude[keep], f_z[keep], a_z[keep], params.deviation_cap)
     return value, f_dom
+
+
+def band_limit(imf: FloatArray, fs: float, params: DnParams) -> FloatArray:
+    """Zero-phase Butterworth low-pass of an IMF at ``band_factor`` times its mean frequency.
+
+    White sensor noise that sifting leaves in a mode jitters its phase, and
+    the instantaneous frequency, a derivative, amplifies the jitter by the
+    noise's frequency offset: 1 % noise read DN 0.2 on a pure cosine.  The
+    intra-wave modulation the DN measures lives in the mode's low harmonics
+    (the oracle's third harmonic at 3 f), so a cut a few times f removes most
+    of the noise and keeps the signal.  The mean frequency comes from the
+    zero crossings; above 0.9 Nyquist the IMF is returned as it is.
+    """
+    crossings = max(zero_crossings(imf).size, 1)
+    cutoff = params.band_factor * crossings * fs / (2.0 * imf.size)
+    if cutoff >= 0.45 * fs:
+        return imf
+    sos = butter(params.band_order, cutoff, fs=fs, output="sos")
+    return sosfiltfilt(sos, imf, padtype="even")
 
 
 def interior_shares(imfs: FloatArray, trims: list[int], min_kept: int) -> FloatArray:
@@ -243,7 +321,7 @@ def interior_shares(imfs: FloatArray, trims: list[int], min_kept: int) -> FloatA
     return power / total if total > 0 else power
 
 
-def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None) -> DnResult:
+def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None, sift_kind: str = "sift") -> DnResult:
     """DN of a signal window sampled at fs: EMD, direct quadrature, GZC."""
     params = params or DnParams()
     x = np.asarray(x, dtype=float).ravel()
@@ -251,7 +329,7 @@ def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None) -> DnResu
     if reason:
         return DnResult.invalid(reason)
     try:
-        imfs = sift(x - x.mean(), params.max_imfs, params.extend_fraction)
+        imfs = sift(x - x.mean(), params.max_imfs, params.extend_fraction, sift_kind)
     except Exception as exc:  # noqa: BLE001 -- emd raises assorted types; DN must not
         return DnResult.invalid(f"EMD failed: {type(exc).__name__}: {exc}")
     trims = [imf_trim(imfs[:, j], fs, params) for j in range(imfs.shape[1])]
@@ -272,4 +350,4 @@ def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None) -> DnResu
         ImfDn(j, v, s, s / kept_energy, f, t) for j, v, s, f, t in parts
     )
     total = float(np.sqrt(sum(r.weight * r.dn**2 for r in imf_results)))
-    return DnResult(total, True, "; ".join(skipped), imf_results)
+    return DnResult(total, True, "; ".join(skipped), imf_results, raw=total)

@@ -50,6 +50,7 @@ from maglev_msgs.msg import (
 )
 
 from .alarm import AlarmEvent, Level
+from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .messages import ACCELERATIONS, FORCES, feed, layout_of
 from .rolling import CDN_SOURCE
@@ -60,6 +61,10 @@ DISCOVERY_PERIOD_S = 0.1  # how often to look for the vibration publishers until
 MAX_QUEUED = 120_000  # messages held while waiting for the layout (60 s of both streams at 1 kHz)
 DIAGNOSTIC_LEVELS = {Level.NORMAL: DiagnosticStatus.OK, Level.WARNING: DiagnosticStatus.WARN,
                      Level.CRITICAL: DiagnosticStatus.ERROR}
+#: DnResult.status -> ChannelDn.STATUS_*
+STATUS_CODES = {VALID: ChannelDn.STATUS_VALID, NOT_SIGNIFICANT: ChannelDn.STATUS_NOT_SIGNIFICANT,
+                BELOW_FLOOR: ChannelDn.STATUS_BELOW_FLOOR, TOO_SHORT: ChannelDn.STATUS_TOO_SHORT,
+                INVALID: ChannelDn.STATUS_INVALID}
 ALARM_SOURCE_CDN = "cdn"  # CdnAlarm.source of the CDN (components use their channel names)
 
 
@@ -215,13 +220,15 @@ class MonitorNode(Node):
         frame = self.stream.layout.vehicle
         header = ros_header(item.stamp_ns, frame)
         self.dn_publisher.publish(DnArray(header=header, window_length=config.window_s, channels=[
-            ChannelDn(name=name, dn=r.value, valid=r.valid, reason=r.reason, imf_count=len(r.imfs))
+            ChannelDn(name=name, dn=r.value, valid=r.valid, reason=r.reason, imf_count=len(r.imfs),
+                      status=STATUS_CODES[r.status], raw_dn=r.raw)
             for name, r in update.channels.items()]))
         names = [c.channel for c in config.cdn.components]
         self.cdn_publisher.publish(CdnStatus(
             header=header, cdn=update.cdn.value, valid=update.cdn.valid, level=int(update.levels[CDN_SOURCE]),
             component_names=names, component_dn=[update.channels[n].value for n in names],
-            component_levels=[int(update.levels[n]) for n in names]))
+            component_levels=[int(update.levels[n]) for n in names],
+            component_status=[STATUS_CODES[update.channels[n].status] for n in names], reason=update.cdn.reason))
         events = list(update.events)
         if not self.started_levels:
             events = self._initial_events(item) + events
@@ -238,7 +245,7 @@ class MonitorNode(Node):
             if any(e.source == source for e in update.events):
                 continue
             result = update.cdn if source == CDN_SOURCE else update.channels[source]
-            state = f"{result.value:.3f}" if result.valid else f"not available ({result.reason})"
+            state = describe_result(result)
             initial.append(AlarmEvent(source, level, level, result.value,
                                       f"{source} {state}: monitoring started, level {level.name}"))
         return initial
@@ -292,8 +299,9 @@ class MonitorNode(Node):
     def _health(self, item: StreamUpdate) -> tuple[bytes, str, dict[str, object]]:
         update = item.update
         worst = max(update.levels.values())
-        cdn = f"CDN {update.cdn.value:.3f}" if update.cdn.valid else f"CDN not available ({update.cdn.reason})"
-        raised = [f"{s} {lvl.name}" for s, lvl in update.levels.items() if lvl > Level.NORMAL]
+        cdn = f"CDN {describe_result(update.cdn)}"
+        raised = [f"{s} {lvl.name} ({describe_result(update.cdn if s == CDN_SOURCE else update.channels[s])})"
+                  for s, lvl in update.levels.items() if lvl > Level.NORMAL]
         message = cdn + (": " + ", ".join(raised) if raised else ": all levels NORMAL")
         values: dict[str, object] = {"sim_time": f"{item.stamp_ns * 1e-9:.3f}", "cdn": update.cdn.value,
                                      "compute_ms_last_hop": f"{update.compute_s * 1e3:.1f}"}

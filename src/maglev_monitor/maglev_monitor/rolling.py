@@ -23,7 +23,8 @@ from .alarm import AlarmEvent, AlarmStateMachine, Level
 from .cdn import CdnResult, combine
 from .config import ChannelConfig, MonitorConfig, load_config
 from .critical import FloatArray
-from .dn import DnResult, check_window, signal_dn
+from .dn import DnResult, check_window
+from .methods import DnMethod
 
 #: Source name of the CDN in alarm events and level maps.
 CDN_SOURCE = "CDN"
@@ -98,6 +99,7 @@ class Monitor:
         sources = [c.name for c in self.config.channels] + [CDN_SOURCE]
         self._alarms = {s: AlarmStateMachine(s, self.config.alarm) for s in sources}
         self.samples_seen = 0
+        self.method = DnMethod(self.config.method)
 
     @property
     def levels(self) -> dict[str, Level]:
@@ -150,7 +152,7 @@ class Monitor:
         if reason:
             return DnResult.invalid(reason)
         x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
-        return signal_dn(x, channel.rate_hz, self.config.dn)
+        return self.method(x, channel.rate_hz, self.config.dn, channel.band_hz)
 
     def _blocks(self, samples: Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
         unknown = sorted(set(samples) - set(self._buffers))

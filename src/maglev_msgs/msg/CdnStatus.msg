@@ -11,3 +11,5 @@ uint8 level                  # current CDN alarm level (with hysteresis)
 string[] component_names
 float64[] component_dn
 uint8[] component_levels
+uint8[] component_status     # ChannelDn.STATUS_* of each component
+string reason                # why the CDN is not valid, or which components it lacks

@@ -18,6 +18,10 @@ vehicle: hs77
 source_rate_hz: 1000.0
 window_s: 8.0     # holds several periods of the ~1 Hz carbody modes
 hop_s: 1.0
+# DN method (maglev_monitor.methods): plain | parts joined by '+' from
+# bandlimit, floor, surrogate and one of ensemble | complete_ensemble | mask;
+# bandlimit low-passes each channel to its band_hz before sifting.
+method: plain
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
