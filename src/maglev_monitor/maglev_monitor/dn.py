@@ -74,7 +74,8 @@ class ImfDn:
 
 
 #: Why a DN is what it is (``DnResult.status``; the values of ``ChannelDn.status``).
-VALID, NOT_SIGNIFICANT, BELOW_FLOOR, TOO_SHORT, INVALID = "valid", "not_significant", "below_floor", "too_short", "invalid"
+VALID, NOT_SIGNIFICANT, BELOW_FLOOR = "valid", "not_significant", "below_floor"
+TOO_SHORT, INVALID = "too_short", "invalid"
 STATUSES = (VALID, NOT_SIGNIFICANT, BELOW_FLOOR, TOO_SHORT, INVALID)
 
 

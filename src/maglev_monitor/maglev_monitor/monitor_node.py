@@ -50,8 +50,8 @@ from maglev_msgs.msg import (
 )
 
 from .alarm import AlarmEvent, Level
-from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
 from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
 from .messages import ACCELERATIONS, FORCES, feed, layout_of
 from .rolling import CDN_SOURCE
 from .sources import SourceError

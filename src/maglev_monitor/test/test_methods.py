@@ -1,0 +1,114 @@
+"""DN methods: names validated, why a DN is what it is, and what each method does to noise and linear windows.
+
+Measured with white noise added here (the simulator's sensor models are
+separate).  The band-limited DN reads a noisy cosine near zero and the
+harmonic oracle as the plain DN does; the surrogate test finds no
+nonlinearity in the broadband response of a linear filter, which the plain
+DN reads above the CRITICAL threshold.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from scipy.signal import lfilter
+
+from maglev_monitor.config import ConfigError, load_config, parse_config
+from maglev_monitor.dn import (
+    BELOW_FLOOR,
+    NOT_SIGNIFICANT,
+    TOO_SHORT,
+    VALID,
+    DnParams,
+    DnResult,
+    describe_result,
+    signal_dn,
+)
+from maglev_monitor.methods import DnMethod, method_problem
+from maglev_monitor.rolling import Monitor
+
+FS = 200.0
+F0 = 5.13
+T = np.arange(0.0, 8.0, 1.0 / FS)
+W = 2.0 * np.pi * F0
+BAND = 4.5 * F0  # the channel's band: keeps the oracle's third harmonic, cuts the noise above it
+
+
+def noisy(x: np.ndarray, fraction: float, seed: int = 0) -> np.ndarray:
+    """x plus white noise of ``fraction`` of its RMS."""
+    return x + np.random.default_rng(seed).normal(0.0, fraction * np.std(x), x.size)
+
+
+def snr(db: float) -> float:
+    return 10.0 ** (-db / 20.0)
+
+
+@pytest.mark.parametrize(("method", "problem"), [
+    ("plain", ""), ("bandlimit+surrogate", ""), ("mask+bandlimit", ""),
+    ("fancy", "unknown part(s) fancy"), ("plain+floor", "plain takes no other part"),
+    ("mask+ensemble", "at most one sift"), ("floor+floor", "a part is named twice"),
+])
+def test_method_names(method: str, problem: str) -> None:
+    assert method_problem(method).startswith(problem) if problem else method_problem(method) == ""
+
+
+def test_bad_method_and_band_name_file_and_field() -> None:
+    base = {"channels": [{"name": "a", "role": "r", "rate_hz": 200.0,
+                          "source": {"topic": "body_accelerations", "body": "carbody", "axis": "vertical"}}],
+            "cdn": {"components": [{"channel": "a"}]}}
+    assert parse_config(base, "m.yaml").method == "plain"
+    assert parse_config({**base, "method": "bandlimit+surrogate"}, "m.yaml").method == "bandlimit+surrogate"
+    with pytest.raises(ConfigError, match=r"m.yaml: method: 'hilbert': unknown part\(s\) hilbert"):
+        parse_config({**base, "method": "hilbert"}, "m.yaml")
+    bad = {**base, "channels": [{**base["channels"][0], "band_hz": 100.0}]}
+    with pytest.raises(ConfigError, match=r"m.yaml: channels\[0\].band_hz: 100.0 is not below the Nyquist"):
+        parse_config(bad, "m.yaml")
+
+
+def test_status_says_why() -> None:
+    assert DnResult.invalid("too short: 10 samples < 64").status == TOO_SHORT
+    assert signal_dn(np.cos(W * T[:40]), FS).status == TOO_SHORT
+    assert signal_dn(np.zeros(T.size), FS).status == BELOW_FLOOR
+    clean = signal_dn(np.cos(W * T), FS)
+    assert clean.status == VALID and clean.raw == clean.value
+    assert describe_result(signal_dn(np.zeros(T.size), FS)).startswith("not available, below floor (flat")
+    config = load_config("hs77")
+    quiet = {c.name: 1e-6 * np.cos(W * np.arange(config.window_samples) / 1000.0) for c in config.channels}
+    update = Monitor(config).push(quiet)[0]
+    assert {r.status for r in update.channels.values()} == {BELOW_FLOOR}
+
+
+@pytest.mark.parametrize("fraction", [0.01, 0.03])
+def test_bandlimit_reads_a_noisy_cosine_near_zero(fraction: float) -> None:
+    x = noisy(np.cos(W * T), fraction)
+    assert signal_dn(x, FS).value > 0.1  # the false alarm: plain DN reads WARNING or above
+    assert DnMethod("bandlimit")(x, FS, DnParams(), BAND).value < 0.05
+
+
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
+def test_bandlimit_keeps_the_harmonic_oracles(e: float) -> None:
+    x = np.cos(W * T + e * np.sin(2.0 * W * T))
+    method = DnMethod("bandlimit")
+    assert method(x, FS, DnParams(), BAND).value == pytest.approx(np.sqrt(2.0) * e, rel=0.03)
+    assert method(noisy(x, snr(30.0)), FS, DnParams(), BAND).value == pytest.approx(np.sqrt(2.0) * e, rel=0.1)
+
+
+def test_surrogate_test_finds_a_linear_broadband_response_not_significant() -> None:
+    """Gaussian noise through a lightly damped second-order filter (a linear mode): plain DN alarms, the test not."""
+    r, theta = 0.97, 2.0 * np.pi * F0 / FS
+    x = lfilter([1.0], [1.0, -2.0 * r * np.cos(theta), r * r], np.random.default_rng(3).normal(size=T.size))
+    params = DnParams(surrogates=9)
+    plain = DnMethod("plain")(x, FS, params)
+    tested = DnMethod("surrogate")(x, FS, params)
+    assert plain.value > 0.1
+    assert tested.status == NOT_SIGNIFICANT and tested.value == 0.0 and tested.raw == plain.value
+    assert "not significant" in tested.reason
+    assert DnMethod("surrogate")(x, FS, params) == tested  # seeded: the same window, the same verdict
+
+
+def test_method_parts_switch_their_settings() -> None:
+    params = DnParams(band_factor=4.0, amplitude_floor=0.2)
+    assert DnMethod("plain").params(params) == dataclasses.replace(params, band_factor=0.0, amplitude_floor=0.0)
+    assert DnMethod("bandlimit+floor").params(params) == params
