@@ -34,7 +34,7 @@ from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, signal_dn
 
 PARTS = ("plain", "bandlimit", "floor", "surrogate", *(k for k in SIFTS if k != "sift"))
-DEFAULT_METHOD = "plain"  #: until a method passes the false-alarm yardstick (README, DN methods)
+DEFAULT_METHOD = "plain"  #: of a file without ``method:`` (the packaged ones choose bandlimit)
 
 
 def method_problem(method: str) -> str:

@@ -75,7 +75,7 @@ from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
 
-CACHE_VERSION = 4  # bump when a change alters case results
+CACHE_VERSION = 5  # bump when a change alters case results
 TRACK_KEYS = ("wavelength", "amplitude", "direction", "phase")
 STATISTICS = ("first", "mean", "last")
 MAGNET_LABELS = {"ems": "EMS", "ems_pm": "EMS+PM", "ems_sc": "EMS+SM"}  # SM: superconducting magnet

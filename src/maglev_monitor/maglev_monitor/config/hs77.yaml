@@ -20,8 +20,10 @@ window_s: 8.0     # holds several periods of the ~1 Hz carbody modes
 hop_s: 1.0
 # DN method (maglev_monitor.methods): plain | parts joined by '+' from
 # bandlimit, floor, surrogate and one of ensemble | complete_ensemble | mask;
-# bandlimit low-passes each channel to its band_hz before sifting.
-method: plain
+# bandlimit low-passes each channel to its band_hz before sifting (white sensor
+# noise above the band mixes into the modes); bandlimit+surrogate also tests
+# each DN against a linear null hypothesis (README: DN methods).
+method: bandlimit
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
@@ -59,39 +61,47 @@ channels:
     # waves force it at up to 17 Hz (10 m): at 50 Hz such a window read DN
     # 0.16 for a response that reads 0.02 at 200 Hz.
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4   # m/s^2
   - name: bogie_vertical_accel
     role: vertical_bogie
     source: {topic: body_accelerations, body: bogie1, axis: vertical}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: suspension_magnet_vertical_accel
     role: vertical_suspension_magnet
     source: {topic: body_accelerations, body: smag1L, axis: vertical}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: carbody_lateral_accel
     role: lateral_carbody
     source: {topic: body_accelerations, body: carbody, axis: lateral}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: bogie_lateral_accel
     role: lateral_bogie
     source: {topic: body_accelerations, body: bogie1, axis: lateral}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: guide_magnet_lateral_accel
     role: lateral_guide_magnet
     source: {topic: body_accelerations, body: gmag1L, axis: lateral}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: suspension_force
     role: suspension_force
     source: {topic: magnet_forces, control_point: cp00_smag1L_front}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-2   # N
   - name: guidance_force
     role: guidance_force
     source: {topic: magnet_forces, control_point: cp28_gmag1L_front}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-2

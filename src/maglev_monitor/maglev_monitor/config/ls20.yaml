@@ -22,8 +22,10 @@ window_s: 8.0     # holds several periods of the ~1 Hz carbody modes
 hop_s: 1.0
 # DN method (maglev_monitor.methods): plain | parts joined by '+' from
 # bandlimit, floor, surrogate and one of ensemble | complete_ensemble | mask;
-# bandlimit low-passes each channel to its band_hz before sifting.
-method: plain
+# bandlimit low-passes each channel to its band_hz before sifting (white sensor
+# noise above the band mixes into the modes); bandlimit+surrogate also tests
+# each DN against a linear null hypothesis (README: DN methods).
+method: bandlimit
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
@@ -56,24 +58,29 @@ channels:
     role: vertical_carbody
     source: {topic: body_accelerations, body: carbody, axis: vertical}
     rate_hz: 50.0
+    band_hz: 15.0
     noise_floor: 1.0e-4   # m/s^2
   - name: module_vertical_accel
     role: vertical_module
     source: {topic: body_accelerations, body: mod1L, axis: vertical}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: carbody_lateral_accel
     role: lateral_carbody
     source: {topic: body_accelerations, body: carbody, axis: lateral}
     rate_hz: 50.0
+    band_hz: 15.0
     noise_floor: 1.0e-4
   - name: module_lateral_accel
     role: lateral_module
     source: {topic: body_accelerations, body: mod1L, axis: lateral}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-4
   - name: suspension_force
     role: suspension_force
     source: {topic: magnet_forces, control_point: cp00_mod1L_front}
     rate_hz: 200.0
+    band_hz: 40.0
     noise_floor: 1.0e-2   # N

@@ -1,0 +1,135 @@
+"""Benchmark: DN methods compared on the same cases (false alarms, oracle error, cost).
+
+Methods (maglev_monitor.methods): plain, bandlimit (channel low-passed to its
+band), floor (amplitude floor), surrogate (phase-randomised linear null
+hypothesis), bandlimit+surrogate, and emd's ensemble and masked sifts.
+Cases:
+
+- false alarms: a pure cosine plus white noise (1, 3, 5 % of its RMS; 20 dB
+  SNR), and every window of in-process runs on the German low spectrum
+  (ls20 at 80 km/h; hs77 at 300 km/h, vertical), whose CDN is a false alarm
+  whenever it reaches WARNING (the response is random, not nonlinear: the
+  linearised twin will make that exact);
+- oracle error: cos(w t + e sin 2 w t), e = 0.05, 0.1, 0.2, clean and at 30 dB SNR;
+- cost: ms per window, and a plain Python loop of 10^6 iterations timed in
+  the same run (the machine's speed at that moment: two cores shared).
+
+Prints a table and writes bench/results/dn_methods.json.  Takes minutes
+(the surrogate methods analyse 10 copies of every window).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "NUMBA_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import dataclasses  # noqa: E402
+import json  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src" / "maglev_monitor"))
+from maglev_monitor.config import load_config  # noqa: E402
+from maglev_monitor.dn import DnParams  # noqa: E402
+from maglev_monitor.methods import DnMethod  # noqa: E402
+from maglev_monitor.rolling import Monitor  # noqa: E402
+
+METHODS = ("plain", "bandlimit", "floor", "surrogate", "bandlimit+surrogate", "ensemble", "mask")
+FS, F0 = 200.0, 5.13
+T = np.arange(0.0, 8.0, 1.0 / FS)
+W = 2.0 * np.pi * F0
+BAND = 4.5 * F0
+PARAMS = DnParams(amplitude_floor=0.2, surrogates=9)
+RUNS = {"ls20 low 80 km/h": ("ls20", 80.0, ("vertical", "lateral")),
+        "hs77 low 300 km/h": ("hs77", 300.0, ("vertical",))}
+
+
+def noisy(x: np.ndarray, fraction: float, seed: int = 0) -> np.ndarray:
+    return x + np.random.default_rng(seed).normal(0.0, fraction * np.std(x), x.size)
+
+
+def plain_loop_ms() -> float:
+    t0 = time.perf_counter()
+    total = 0
+    for i in range(1_000_000):
+        total += i
+    return (time.perf_counter() - t0) * 1e3
+
+
+def synthetic_cases() -> dict[str, tuple[np.ndarray, float]]:
+    """name -> (window, true DN)."""
+    cosine = np.cos(W * T)
+    cases = {f"cosine + {p:g} % noise": (noisy(cosine, p / 100.0), 0.0) for p in (1, 3, 5)}
+    cases["cosine, 20 dB SNR"] = (noisy(cosine, 0.1), 0.0)
+    for e in (0.05, 0.1, 0.2):
+        x = np.cos(W * T + e * np.sin(2.0 * W * T))
+        cases[f"oracle e={e:g}"] = (x, np.sqrt(2.0) * e)
+        cases[f"oracle e={e:g}, 30 dB"] = (noisy(x, 10 ** -1.5), np.sqrt(2.0) * e)
+    return cases
+
+
+def vehicle_series(vehicle: str, speed: float, directions: tuple[str, ...]) -> dict[str, np.ndarray]:
+    from maglev_monitor.sweep import channel_series
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import parse_scenario
+
+    track = [{"type": "german_spectrum", "level": "low", "direction": d, "seed": 1 + i,
+              "rails": "identical"} for i, d in enumerate(directions)]
+    scenario = parse_scenario({"vehicle": vehicle, "speed_kmh": speed, "duration": 12.0,
+                               "track": {"components": track}, "output": {"plots": False}}, "bench")
+    return channel_series(load_config(vehicle), run(scenario))
+
+
+def vehicle_row(method: str, vehicle: str, series: dict[str, np.ndarray]) -> dict[str, float]:
+    config = load_config(vehicle)
+    channels = tuple(dataclasses.replace(c, band_hz=min(40.0, 0.3 * c.rate_hz)) for c in config.channels)
+    config = dataclasses.replace(config, channels=channels, method=method, hop_s=2.0, dn=dataclasses.replace(
+        config.dn, amplitude_floor=PARAMS.amplitude_floor, surrogates=PARAMS.surrogates))
+    updates = Monitor(config).push(series)
+    cdns = [u.cdn.value for u in updates if u.cdn.valid]
+    return {"windows": len(updates), "max_cdn": max(cdns, default=float("nan")),
+            "warning_windows": sum(c > config.alarm.warning for c in cdns),
+            "ms_per_update": 1e3 * float(np.mean([u.compute_s for u in updates]))}
+
+
+def main() -> int:
+    floor_before = plain_loop_ms()
+    cases = synthetic_cases()
+    series = {name: vehicle_series(*spec) for name, spec in RUNS.items()}
+    rows = {}
+    for method in METHODS:
+        m = DnMethod(method)
+        row: dict[str, object] = {"cases": {}, "vehicles": {}}
+        times = []
+        for name, (x, truth) in cases.items():
+            t0 = time.perf_counter()
+            value = m(x, FS, PARAMS, BAND).value
+            times.append(time.perf_counter() - t0)
+            row["cases"][name] = {"dn": value, "rel_error": (value / truth - 1.0) if truth else None}
+        row["ms_per_window"] = 1e3 * float(np.median(times))
+        for name, data in series.items():
+            row["vehicles"][name] = vehicle_row(method, RUNS[name][0], data)
+        rows[method] = row
+        print(f"{method:22s} {row['ms_per_window']:7.1f} ms/window  " + "  ".join(
+            f"{k}: {v['dn']:.3f}" for k, v in row["cases"].items()) + "  " + "  ".join(
+            f"{k}: max CDN {v['max_cdn']:.3f} ({v['warning_windows']}/{v['windows']} >= WARNING)"
+            for k, v in row["vehicles"].items()), flush=True)
+    floor_after = plain_loop_ms()
+    print(f"plain loop of 10^6 iterations: {floor_before:.1f} ms before, {floor_after:.1f} ms after")
+    out = {"benchmark": "dn_methods", "python": platform.python_version(), "machine": platform.machine(),
+           "cpus": os.cpu_count(), "plain_loop_ms": [floor_before, floor_after], "band_hz": BAND,
+           "params": dataclasses.asdict(PARAMS), "methods": rows}
+    path = Path(__file__).resolve().parent / "results" / "dn_methods.json"
+    path.write_text(json.dumps(out, indent=2, default=float) + "\n")
+    print(f"wrote {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

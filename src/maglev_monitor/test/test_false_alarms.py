@@ -1,0 +1,66 @@
+"""No false alarm on linear random responses: in-process runs on the German low spectrum, with white sensor noise.
+
+The packaged vehicles' responses to a random guideway are random, not
+nonlinear; the plain DN reads their windows at CDN 0.25-0.3 (CRITICAL) even
+without noise.  The surrogate test (``bandlimit+surrogate``) must keep every
+window below WARNING.  Each case is one simulator run, made once per module;
+a linearised twin (``maglev_sim``, to come) is added as one more ``CASES``
+entry, and whatever the monitor reports on it is by definition a false alarm.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import cache
+
+import numpy as np
+import pytest
+
+from maglev_monitor.config import load_config
+from maglev_monitor.rolling import Monitor
+
+METHOD = "bandlimit+surrogate"
+#: name -> scenario mapping (maglev_sim.scenario); the monitor configuration is the vehicle's packaged one.
+CASES = {
+    "ls20 German low 80 km/h": {"vehicle": "ls20", "speed_kmh": 80.0, "track": [("vertical", 1), ("lateral", 2)]},
+    "hs77 German low 300 km/h": {"vehicle": "hs77", "speed_kmh": 300.0, "track": [("vertical", 1)]},
+}
+NOISE = (0.0, 0.03)  #: white noise, fraction of each channel's RMS
+
+
+@cache
+def channels(case: str) -> dict[str, np.ndarray]:
+    from maglev_monitor.sweep import channel_series
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import parse_scenario
+
+    spec = CASES[case]
+    track = [{"type": "german_spectrum", "level": "low", "direction": d, "seed": s, "rails": "identical"}
+             for d, s in spec["track"]]
+    scenario = parse_scenario({"vehicle": spec["vehicle"], "speed_kmh": spec["speed_kmh"], "duration": 12.0,
+                               "track": {"components": track}, "output": {"plots": False}}, case)
+    result = run(scenario)
+    assert not result.events, result.events
+    return channel_series(load_config(spec["vehicle"]), result)
+
+
+def monitor(vehicle: str, method: str) -> Monitor:
+    config = load_config(vehicle)  # channel bands as packaged
+    return Monitor(dataclasses.replace(config, method=method, hop_s=4.0,
+                                       dn=dataclasses.replace(config.dn, surrogates=9)))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("noise", NOISE)
+@pytest.mark.parametrize("case", list(CASES))
+def test_no_window_reaches_warning(case: str, noise: float) -> None:
+    rng = np.random.default_rng(11)
+    series = {k: v + rng.normal(0.0, noise * np.std(v), v.size) for k, v in channels(case).items()}
+    vehicle = CASES[case]["vehicle"]
+    plain = [u.cdn.value for u in monitor(vehicle, "plain").push(series)]
+    tested = monitor(vehicle, METHOD).push(series)
+    cdns = [u.cdn.value for u in tested]
+    print(f"{case}, noise {noise:.0%}: {len(cdns)} windows, largest CDN {max(cdns):.3f} (plain {max(plain):.3f})")
+    assert max(plain) > 0.2  # the false alarm this guards against
+    assert len(cdns) == 2 and all(u.cdn.valid for u in tested)
+    assert max(cdns) <= 0.1, [(u.time, {k: (r.raw, r.status) for k, r in u.channels.items()}) for u in tested]
