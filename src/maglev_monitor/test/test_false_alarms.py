@@ -64,3 +64,27 @@ def test_no_window_reaches_warning(case: str, noise: float) -> None:
     assert max(plain) > 0.2  # the false alarm this guards against
     assert len(cdns) == 2 and all(u.cdn.valid for u in tested)
     assert max(cdns) <= 0.1, [(u.time, {k: (r.raw, r.status) for k, r in u.channels.items()}) for u in tested]
+
+
+@cache
+def harmonic_cdns(wavelength: float, amplitude: float) -> list[float]:
+    """CDN of a 5 s hs77 run at 600 km/h over a vertical harmonic, 4 s windows every 1 s, packaged method."""
+    from maglev_monitor.config import with_timing
+    from maglev_monitor.sweep import channel_series
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import parse_scenario
+
+    track = {"type": "harmonic", "direction": "vertical", "wavelength": wavelength, "amplitude": amplitude}
+    result = run(parse_scenario({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 5.0,
+                                 "track": {"components": [track]}, "output": {"plots": False}}, "harmonic"))
+    config = with_timing(load_config("hs77"), 4.0, 1.0)
+    return [u.cdn.value for u in Monitor(config).push(channel_series(config, result))]
+
+
+@pytest.mark.slow
+def test_true_alarms_stay_with_the_packaged_method() -> None:
+    """The monitor system test's cases in-process: run-in over 140 m / 5 mm waves CRITICAL, 20 m / 1 mm NORMAL."""
+    assert load_config("hs77").method == "bandlimit"
+    strong, gentle = harmonic_cdns(140.0, 0.005), harmonic_cdns(20.0, 0.001)
+    assert strong[0] > 0.2 and strong[-1] < 0.09, strong  # measured 0.260, 0.003 (plain: 0.254, 0.003)
+    assert max(gentle) < 0.05, gentle  # measured 0.012, 0.006
