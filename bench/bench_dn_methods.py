@@ -14,8 +14,13 @@ Cases:
 - cost: ms per window, and a plain Python loop of 10^6 iterations timed in
   the same run (the machine's speed at that moment: two cores shared).
 
+- real time: wall ms per update of the packaged hs77 channels (8 s windows,
+  1 s hop, an 80 m / 1 mm harmonic in both directions so that no channel is
+  quiet) with the plain and the packaged method, against half a hop.
+
 Prints a table and writes bench/results/dn_methods.json.  Takes minutes
-(the surrogate methods analyse 10 copies of every window).
+(the surrogate methods analyse 10 copies of every window);
+``--realtime`` measures only the real-time figures and updates them in the file.
 """
 
 from __future__ import annotations
@@ -98,7 +103,36 @@ def vehicle_row(method: str, vehicle: str, series: dict[str, np.ndarray]) -> dic
             "ms_per_update": 1e3 * float(np.mean([u.compute_s for u in updates]))}
 
 
+def realtime(hops: int = 8) -> dict[str, object]:
+    """Wall ms per update of the packaged hs77 channels, plain and packaged method, with the plain-loop floor."""
+    from maglev_monitor.sweep import channel_series
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import parse_scenario
+
+    config = load_config("hs77")
+    track = [{"type": "harmonic", "direction": d, "wavelength": 80.0, "amplitude": 0.001}
+             for d in ("vertical", "lateral")]
+    result = run(parse_scenario({"vehicle": "hs77", "speed_kmh": 600.0, "duration": config.window_s + hops,
+                                 "track": {"components": track}, "output": {"plots": False}}, "bench"))
+    series = channel_series(config, result)
+    out: dict[str, object] = {"plain_loop_ms_before": plain_loop_ms(), "hops": hops,
+                              "half_hop_ms": 500.0 * config.hop_s, "channels": len(config.channels)}
+    for method in ("plain", config.method):
+        updates = Monitor(dataclasses.replace(config, method=method)).push(series)
+        out[method] = {"wall_ms_median": 1e3 * float(np.median([u.compute_s for u in updates])),
+                       "wall_ms_max": 1e3 * float(np.max([u.compute_s for u in updates]))}
+    out["plain_loop_ms_after"] = plain_loop_ms()
+    print(json.dumps(out, indent=1))
+    return out
+
+
 def main() -> int:
+    path = Path(__file__).resolve().parent / "results" / "dn_methods.json"
+    if "--realtime" in sys.argv[1:]:
+        data = json.loads(path.read_text()) if path.exists() else {"benchmark": "dn_methods"}
+        data["realtime"] = realtime()
+        path.write_text(json.dumps(data, indent=2, default=float) + "\n")
+        return 0
     floor_before = plain_loop_ms()
     cases = synthetic_cases()
     series = {name: vehicle_series(*spec) for name, spec in RUNS.items()}
@@ -124,8 +158,7 @@ def main() -> int:
     print(f"plain loop of 10^6 iterations: {floor_before:.1f} ms before, {floor_after:.1f} ms after")
     out = {"benchmark": "dn_methods", "python": platform.python_version(), "machine": platform.machine(),
            "cpus": os.cpu_count(), "plain_loop_ms": [floor_before, floor_after], "band_hz": BAND,
-           "params": dataclasses.asdict(PARAMS), "methods": rows}
-    path = Path(__file__).resolve().parent / "results" / "dn_methods.json"
+           "params": dataclasses.asdict(PARAMS), "methods": rows, "realtime": realtime()}
     path.write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(f"wrote {path}")
     return 0
