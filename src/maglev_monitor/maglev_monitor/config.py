@@ -178,6 +178,8 @@ def _dn_params(node: _Node) -> DnParams:
     for f in dataclasses.fields(DnParams):
         integer = isinstance(f.default, int)
         values[f.name] = node.number(f.name, f.default, integer=integer, minimum=0)
+    if values["surrogate_quantile"] > 1:
+        node.fail("surrogate_quantile", f"must be at most 1, got {values['surrogate_quantile']}")
     node.done()
     return DnParams(**values)
 

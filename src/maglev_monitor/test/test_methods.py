@@ -62,6 +62,8 @@ def test_bad_method_and_band_name_file_and_field() -> None:
     assert parse_config({**base, "method": "bandlimit+surrogate"}, "m.yaml").method == "bandlimit+surrogate"
     with pytest.raises(ConfigError, match=r"m.yaml: method: 'hilbert': unknown part\(s\) hilbert"):
         parse_config({**base, "method": "hilbert"}, "m.yaml")
+    with pytest.raises(ConfigError, match=r"m.yaml: dn.surrogate_quantile: must be at most 1, got 95"):
+        parse_config({**base, "dn": {"surrogate_quantile": 95}}, "m.yaml")
     bad = {**base, "channels": [{**base["channels"][0], "band_hz": 100.0}]}
     with pytest.raises(ConfigError, match=r"m.yaml: channels\[0\].band_hz: 100.0 is not below the Nyquist"):
         parse_config(bad, "m.yaml")
