@@ -376,7 +376,7 @@ def summary(analysis: Analysis) -> dict[str, Any]:
         "bag": str(analysis.bag.resolve()),
         "vehicle": analysis.layout.vehicle,
         "config": {"name": analysis.config_name, "window_s": config.window_s, "hop_s": config.hop_s,
-                   "source_rate_hz": config.source_rate_hz, "cdn_rule": config.cdn.rule,
+                   "source_rate_hz": config.source_rate_hz, "cdn_rule": config.cdn.rule, "method": config.method,
                    "components": analysis.components,
                    "thresholds": {"warning": config.alarm.warning, "critical": config.alarm.critical,
                                   "hysteresis": config.alarm.hysteresis}},
@@ -387,13 +387,26 @@ def summary(analysis: Analysis) -> dict[str, Any]:
         "max_cdn": None if peak is None else {
             "value": peak.update.cdn.value, "time_s": seconds(peak.stamp_ns),
             "window_start_s": seconds(peak.stamp_ns) + period - config.window_s,
-            "level": peak.update.levels[CDN_SOURCE].name},
+            "level": peak.update.levels[CDN_SOURCE].name,
+            "components": {n: {"dn": peak.update.channels[n].value, "status": peak.update.channels[n].status,
+                               "reason": peak.update.channels[n].reason} for n in analysis.components}},
+        "windows_per_status": _status_counts(updates),
         "time_per_level_s": per_level,
         "alarm_changes": [_event_record(u.stamp_ns, e) for u in updates for e in u.update.events
                           if e.level != e.previous],
         "live_monitor": compare_live(analysis),
         "later_runs_ignored": analysis.later_runs,
     }
+
+
+def _status_counts(updates) -> dict[str, dict[str, int]]:
+    """Per channel, how many windows had each DN status (why the DN was what it was)."""
+    counts: dict[str, dict[str, int]] = {}
+    for u in updates:
+        for name, r in u.update.channels.items():
+            counts.setdefault(name, {}).setdefault(r.status, 0)
+            counts[name][r.status] += 1
+    return counts
 
 
 # ------------------------------------------------------------ figures

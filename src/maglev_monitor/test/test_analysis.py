@@ -154,6 +154,8 @@ def test_summary_reports_peak_levels_and_the_live_match(recording, analysed) -> 
     assert report["vehicle"] == "hs77" and report["hops"] == 3
     assert report["config"]["name"] == "hs77" and report["config"]["window_s"] == WINDOW
     assert report["max_cdn"]["value"] == cdns[peak]
+    assert set(report["max_cdn"]["components"]) == set(report["config"]["components"])
+    assert all(sum(c.values()) == report["hops"] for c in report["windows_per_status"].values())
     assert report["max_cdn"]["time_s"] == recording.reference[peak].stamp_ns / 1e9
     assert sum(report["time_per_level_s"].values()) == pytest.approx(3 * HOP)
     assert report["duration_s"] == pytest.approx(len(recording.frames) * 1e-3)
