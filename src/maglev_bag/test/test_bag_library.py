@@ -28,7 +28,8 @@ def string_msg(typestore, text: str) -> bytes:
 def dn_array_msg(typestore, step: int) -> bytes:
     t = typestore.types
     header = t["std_msgs/msg/Header"](stamp=t["builtin_interfaces/msg/Time"](sec=step, nanosec=5), frame_id="veh")
-    channel = t["maglev_msgs/msg/ChannelDn"](name="carbody_vertical", dn=0.1 * step, valid=True, reason="", imf_count=3)
+    channel = t["maglev_msgs/msg/ChannelDn"](name="carbody_vertical", dn=0.1 * step, valid=True, reason="", imf_count=3,
+                                             status=0, raw_dn=0.1 * step)
     return bytes(typestore.serialize_cdr(t[DN_ARRAY](header=header, window_length=2.0, channels=[channel]), DN_ARRAY))
 
 
