@@ -90,8 +90,11 @@ def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
 
 
 def test_service_list_call_and_node_info(heartbeat) -> None:
-    listing = succeeds("service", "list", "-t").splitlines()
-    assert "/beat/get_parameters [rcl_interfaces/srv/GetParameters]" in listing
+    wanted = "/beat/get_parameters [rcl_interfaces/srv/GetParameters]"
+    # a one-shot listing shows what discovery found so far (ros2cli without its daemon likewise)
+    wait_until(lambda: wanted in succeeds("service", "list", "-t").splitlines(), timeout=60,
+               message=f"{wanted} in ros2 service list -t")
+    assert not any(line.startswith("/_") for line in succeeds("service", "list").splitlines())
     output = succeeds("service", "call", "/beat/get_parameters", "rcl_interfaces/srv/GetParameters",
                       "{names: [rate]}")
     assert "requester: making request: rcl_interfaces.srv.GetParameters_Request(names=['rate'])" in output

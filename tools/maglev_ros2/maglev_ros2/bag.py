@@ -13,30 +13,10 @@ import os
 import sys
 from collections.abc import Sequence
 
+from maglev_ros2.arguments import non_negative_float, non_negative_int, positive_float
 from maglev_ros2.packages import LookupError_, executable_path
 
 PACKAGE = "maglev_bag"
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _non_negative_float(text: str) -> float:
-    value = float(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
-
-
-def _non_negative_int(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
 
 
 def _acked_timeout(text: str) -> int:
@@ -74,11 +54,11 @@ def _add_record(commands: argparse._SubParsersAction) -> None:
     record.add_argument("-o", "--output", default="", help="Destination of the bagfile to create "
                         "(default: a timestamped folder rosbag2_YYYY_MM_DD-HH_MM_SS)")
     record.add_argument("-s", "--storage", default="mcap", choices=("mcap",), help="Storage identifier")
-    record.add_argument("-b", "--max-bag-size", type=_non_negative_int, default=0,
+    record.add_argument("-b", "--max-bag-size", type=non_negative_int, default=0,
                         help="Maximum size in bytes before the bagfile will be split (0: no split)")
-    record.add_argument("-d", "--max-bag-duration", type=_non_negative_float, default=0.0,
+    record.add_argument("-d", "--max-bag-duration", type=non_negative_float, default=0.0,
                         help="Maximum duration in seconds before the bagfile will be split (0: no split)")
-    record.add_argument("-p", "--polling-interval", type=_positive_float, default=100.0,
+    record.add_argument("-p", "--polling-interval", type=positive_float, default=100.0,
                         help="Time in ms to wait between querying available topics for recording")
     record.add_argument("--compression", default="zstd", choices=("zstd", "lz4", "none"),
                         help="MCAP chunk compression")
@@ -89,14 +69,14 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
     play = commands.add_parser("play", help="Play back ROS data from a bag")
     play.add_argument("bag_path", help="Bag to open")
     play.add_argument("-s", "--storage", default="mcap", choices=("mcap",), help="Storage implementation of bag")
-    play.add_argument("-r", "--rate", type=_positive_float, default=1.0, help="Rate at which to play back messages")
+    play.add_argument("-r", "--rate", type=positive_float, default=1.0, help="Rate at which to play back messages")
     play.add_argument("--fast", action="store_true", help="Publish as fast as possible, ignoring recorded timing")
     play.add_argument("-l", "--loop", action="store_true", help="Enables loop playback when playing a bagfile")
     play.add_argument("--topics", nargs="+", default=[], help="Topics to replay (default: all recorded topics)")
-    play.add_argument("--clock", type=_non_negative_float, nargs="?", const=40.0, default=0.0,
+    play.add_argument("--clock", type=non_negative_float, nargs="?", const=40.0, default=0.0,
                       help="Publish to /clock at a specific frequency in Hz, to act as a ROS Time Source "
                            "(40 Hz when given without a value)")
-    play.add_argument("--start-offset", type=_non_negative_float, default=0.0,
+    play.add_argument("--start-offset", type=non_negative_float, default=0.0,
                       help="Start the playback player this many seconds into the bag file")
     play.add_argument("--playback-duration", type=float, default=-1.0,
                       help="Playback duration, in seconds. Negative durations mark an infinite playback. "
@@ -104,7 +84,7 @@ def _add_play(commands: argparse._SubParsersAction) -> None:
     play.add_argument("-p", "--start-paused", action="store_true",
                       help="Start the playback player in a paused state (resume: ros2 service call "
                            "/rosbag2_player/resume maglev_bag_interfaces/srv/Resume)")
-    play.add_argument("-d", "--delay", type=_non_negative_float, default=0.0,
+    play.add_argument("-d", "--delay", type=non_negative_float, default=0.0,
                       help="Sleep duration before play (each loop), in seconds")
     play.add_argument("-m", "--remap", nargs="+", default=[], metavar="OLD:=NEW",
                       help="list of topics to be remapped: in the form 'old_topic1:=new_topic1 ...'")

@@ -133,3 +133,19 @@ def to_plain(value: Any) -> Any:
     if isinstance(value, bytes) and len(value) == 1:
         return value[0]  # a ROS byte/uint8 field: print the number, not YAML binary
     return value
+
+
+def print_names_and_types(entries: list[tuple[str, list[str]]], count_only: bool, show_types: bool) -> int:
+    """ros2cli's listing of topics or services: a count, or one name per line (with ``[types]``)."""
+    if count_only:
+        print(len(entries))
+        return 0
+    for name, types in entries:
+        print(f"{name} [{', '.join(types)}]" if show_types else name)
+    return 0
+
+
+def visible(entries: list[tuple[str, list[str]]], include_hidden: bool) -> list[tuple[str, list[str]]]:
+    """ros2cli hides names with a part that starts with ``_`` (such as this command's own node's services)."""
+    return sorted((n, t) for n, t in entries
+                  if include_hidden or not any(part.startswith("_") for part in n.split("/")))

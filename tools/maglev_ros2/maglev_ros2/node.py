@@ -7,7 +7,7 @@ import sys
 
 from rclpy.action.graph import get_action_client_names_and_types_by_node, get_action_server_names_and_types_by_node
 
-from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own, wait_for_node
+from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, is_own, visible, wait_for_node
 
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
@@ -52,12 +52,6 @@ def _split_name(full: str) -> tuple[str, str]:
     return name, namespace or "/"
 
 
-def _visible(entries: list[tuple[str, list[str]]], include_hidden: bool) -> list[tuple[str, list[str]]]:
-    """ros2cli hides names with a component starting with '_' (actions' services and topics among them)."""
-    return sorted((n, t) for n, t in entries
-                  if include_hidden or not any(part.startswith("_") for part in n.split("/")))
-
-
 def _print_section(title: str, entries: list[tuple[str, list[str]]]) -> None:
     print(f"  {title}:")
     for name, types in entries:
@@ -78,10 +72,10 @@ def node_info(options: argparse.Namespace) -> int:
         name, namespace = _split_name(wanted)
         hidden = options.include_hidden
         sections = (
-            ("Subscribers", _visible(node.get_subscriber_names_and_types_by_node(name, namespace), hidden)),
-            ("Publishers", _visible(node.get_publisher_names_and_types_by_node(name, namespace), hidden)),
-            ("Service Servers", _visible(node.get_service_names_and_types_by_node(name, namespace), hidden)),
-            ("Service Clients", _visible(node.get_client_names_and_types_by_node(name, namespace), hidden)),
+            ("Subscribers", visible(node.get_subscriber_names_and_types_by_node(name, namespace), hidden)),
+            ("Publishers", visible(node.get_publisher_names_and_types_by_node(name, namespace), hidden)),
+            ("Service Servers", visible(node.get_service_names_and_types_by_node(name, namespace), hidden)),
+            ("Service Clients", visible(node.get_client_names_and_types_by_node(name, namespace), hidden)),
             ("Action Servers", sorted(get_action_server_names_and_types_by_node(node, name, namespace))),
             ("Action Clients", sorted(get_action_client_names_and_types_by_node(node, name, namespace))),
         )

@@ -11,25 +11,12 @@ import yaml
 from rclpy.executors import ExternalShutdownException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSPresetProfiles, QoSProfile, ReliabilityPolicy
 
+from maglev_ros2.arguments import non_negative_int, positive_float
 from maglev_ros2.graph import graph_node, message_class
 from maglev_ros2.values import set_message_fields
 
 PRESETS = ("system_default", "sensor_data", "services_default", "parameters", "parameter_events",
            "action_status_default")
-
-
-def _positive_float(text: str) -> float:
-    value = float(text)
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text}")
-    return value
-
-
-def _non_negative_int(text: str) -> int:
-    value = int(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text}")
-    return value
 
 
 def add_qos_arguments(parser: argparse.ArgumentParser, verb: str, default_preset: str) -> None:
@@ -71,18 +58,18 @@ def add_pub(commands: argparse._SubParsersAction) -> None:
     pub.add_argument("values", nargs="?", default="{}",
                      help="Values to fill the message with in YAML format (e.g. 'data: Hello World'), "
                           "otherwise the message will be published with default values")
-    pub.add_argument("-r", "--rate", metavar="N", type=_positive_float, default=1.0,
+    pub.add_argument("-r", "--rate", metavar="N", type=positive_float, default=1.0,
                      help="Publishing rate in Hz (default: 1)")
     pub.add_argument("-p", "--print", metavar="N", type=int, default=1,
                      help="Only print every N-th published message (default: 1)")
     group = pub.add_mutually_exclusive_group()
     group.add_argument("-1", "--once", action="store_true", help="Publish one message and exit")
-    group.add_argument("-t", "--times", type=_non_negative_int, default=0,
+    group.add_argument("-t", "--times", type=non_negative_int, default=0,
                        help="Publish this number of times and then exit")
-    pub.add_argument("-w", "--wait-matching-subscriptions", type=_non_negative_int, default=None,
+    pub.add_argument("-w", "--wait-matching-subscriptions", type=non_negative_int, default=None,
                      help="Wait until finding the specified number of matching subscriptions. Defaults to 1 "
                           "when using '-1'/'--once'/'--times', otherwise defaults to 0.")
-    pub.add_argument("--keep-alive", metavar="N", type=_positive_float, default=0.1,
+    pub.add_argument("--keep-alive", metavar="N", type=positive_float, default=0.1,
                      help="Keep publishing node alive for N seconds after the last msg (default: 0.1)")
     pub.add_argument("-n", "--node-name", help="Name of the created publishing node")
     add_qos_arguments(pub, "publish", "system_default")

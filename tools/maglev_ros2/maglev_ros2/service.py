@@ -11,7 +11,7 @@ import rclpy
 import yaml
 from rclpy.executors import ExternalShutdownException
 
-from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node
+from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, print_names_and_types, visible
 from maglev_ros2.values import set_message_fields
 
 
@@ -26,6 +26,7 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
                          help="Only display the number of services discovered")
     listing.add_argument("--spin-time", type=float, default=DEFAULT_SPIN_TIME,
                          help="Spin time in seconds to wait for discovery")
+    listing.add_argument("--include-hidden-services", action="store_true", help="Display hidden services")
     listing.set_defaults(handler=service_list)
     caller = commands.add_parser("call", help="Call a service")
     caller.add_argument("service_name", help="Name of the ROS service to call to (e.g. '/add_two_ints')")
@@ -39,13 +40,8 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
 
 def service_list(options: argparse.Namespace) -> int:
     with graph_node(options.spin_time) as node:
-        services = sorted(node.get_service_names_and_types())
-    if options.count_services:
-        print(len(services))
-        return 0
-    for name, types in services:
-        print(f"{name} [{', '.join(types)}]" if options.show_types else name)
-    return 0
+        services = visible(node.get_service_names_and_types(), options.include_hidden_services)
+    return print_names_and_types(services, options.count_services, options.show_types)
 
 
 def service_class(type_name: str) -> type:

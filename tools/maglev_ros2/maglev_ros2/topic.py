@@ -21,6 +21,7 @@ from maglev_ros2.graph import (
     graph_node,
     is_own,
     message_class,
+    print_names_and_types,
     to_plain,
     topic_types,
     wait_for_topic,
@@ -95,12 +96,7 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
 def topic_list(options: argparse.Namespace) -> int:
     with graph_node(options.spin_time) as node:
         topics = sorted(topic_types(node).items())
-    if options.count_topics:
-        print(len(topics))
-        return 0
-    for name, types in topics:
-        print(f"{name} [{', '.join(types)}]" if options.show_types else name)
-    return 0
+    return print_names_and_types(topics, options.count_topics, options.show_types)
 
 
 def _resolve_type(node: Node, topic: str, given: str | None, timeout: float) -> type | None:
