@@ -25,7 +25,7 @@ DEMO_DOMAINS = range(150, 200)  # above the test runs' ids; Fast DDS allows up t
 # What an operator wants to see from the launch output; the rest goes to launch.log.
 SHOWN = re.compile(
     r"maglev\.simulator\]: (?!control point \d+ \S+ ready)|\[maglev\.monitor\]: .*(rose|fell|CDN|CRITICAL|WARNING)"
-    r"|\[ERROR\]|\[rosbag2_recorder\]: Recorded|process has died"
+    r"|\[ERROR\]|\[rosbag2_recorder\]: Recorded|process has died|\[foxglove_bridge\]: Foxglove WebSocket server"
 )
 
 
@@ -33,6 +33,8 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="./dev demo", description=__doc__.split("\n\n")[0])
     parser.add_argument("--scenario", default="hs77_demo_sections", help="packaged scenario name or YAML path")
     parser.add_argument("--output", type=Path, help="output folder (default results/demo-<time>)")
+    parser.add_argument("--foxglove", action="store_true",
+                        help="also serve the live topics to Foxglove on ws://127.0.0.1:8765 (foxglove_bridge)")
     return parser.parse_args(argv)
 
 
@@ -40,10 +42,10 @@ def parse_arguments(argv: list[str]) -> argparse.Namespace:
 WINDOW_S, HOP_S = 4.0, 1.0
 
 
-def run_launch(scenario: str, bag: Path, log_path: Path) -> int:
+def run_launch(scenario: str, bag: Path, log_path: Path, foxglove: bool = False) -> int:
     """The network until the simulator finishes; filtered output shown, all of it logged."""
     command = ["ros2", "launch", "maglev_bringup", "demo.launch.yaml", f"scenario:={scenario}", f"bag:={bag}",
-               f"window:={WINDOW_S}", f"hop:={HOP_S}"]
+               f"window:={WINDOW_S}", f"hop:={HOP_S}", f"foxglove:={str(foxglove).lower()}"]
     with log_path.open("w", encoding="utf-8") as log:
         launch = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, bufsize=1)
         try:
@@ -72,7 +74,7 @@ def main(argv: list[str] | None = None) -> int:
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     print(f"[demo] scenario {options.scenario}, ROS_DOMAIN_ID={os.environ['ROS_DOMAIN_ID']} (export it to watch "
           f"with ros2 topic echo); network log in {outdir / 'launch.log'}", flush=True)
-    status = run_launch(options.scenario, bag, outdir / "launch.log")
+    status = run_launch(options.scenario, bag, outdir / "launch.log", options.foxglove)
     if status != 0 or not (bag / "metadata.yaml").is_file():
         print(f"[demo] the network run failed (launch exit {status}); see {outdir / 'launch.log'}", file=sys.stderr)
         return 1

@@ -1,4 +1,4 @@
-"""Packaging of maglev_bringup: launch and parameter files only."""
+"""Packaging of maglev_bringup: launch and parameter files, and the Foxglove bridge node."""
 
 from glob import glob
 
@@ -18,6 +18,7 @@ setup(
     ],
     install_requires=["setuptools"],
     zip_safe=False,
+    entry_points={"console_scripts": ["foxglove_bridge = maglev_bringup.foxglove_bridge:main"]},
     maintainer="maglev maintainers",
     maintainer_email="maintainers@maglev.example.org",
     description="Launch files and parameter files that bring up the maglev network.",

@@ -1,5 +1,6 @@
 # The main job: the whole maglev network on one scenario, recorded to a bag.
 #   ros2 launch maglev_bringup demo.launch.yaml bag:=/tmp/maglev_demo_bag
+#   (foxglove:=true also serves the live topics on ws://127.0.0.1:8765 for Foxglove)
 # Simulator (lockstep), every PID node (one container process), the DN/CDN
 # monitor and a recorder of all topics. The simulator holds step 0 until the
 # monitor and the recorder read its vibration topics, and every node stops
@@ -9,6 +10,18 @@ launch:
 - arg: {name: bag, description: "output bag directory (must not exist)"}
 - arg: {name: window, default: "4.0", description: "monitor window, s"}
 - arg: {name: hop, default: "1.0", description: "monitor hop, s"}
+- arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
+- arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
+- arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
+- node:
+    pkg: maglev_bringup
+    exec: foxglove_bridge
+    name: foxglove_bridge
+    output: screen
+    if: $(var foxglove)
+    param:
+    - {name: address, value: $(var foxglove_address)}
+    - {name: port, value: $(var foxglove_port)}
 - node:
     pkg: maglev_monitor
     exec: monitor
