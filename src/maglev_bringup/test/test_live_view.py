@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+import re
 import struct
 import sys
 from pathlib import Path
@@ -110,3 +112,35 @@ def test_topic_selection_defaults_and_makes_names_absolute() -> None:
     assert live_view.normalise_topics([]) == live_view.DEFAULT_TOPICS
     assert live_view.normalise_topics(["maglev/sensors", "/diagnostics", "/maglev/sensors"]) == \
         ("/maglev/sensors", "/diagnostics")
+
+
+LAYOUT = Path(__file__).resolve().parents[3] / "docs" / "foxglove_layout.json"
+TYPES = {topics.SENSORS: "SensorFrame", topics.BODY_ACCELERATIONS: "BodyAccelerations",
+         topics.CDN_STATUS: "CdnStatus", topics.CDN_ALARM: "CdnAlarm"}
+
+
+def panel_paths(config: dict) -> list[str]:
+    """Every message path or constant a panel config reads."""
+    values = [p["value"] for p in config.get("paths", [])]
+    return values + [config[key] for key in ("path", "topicPath") if key in config]
+
+
+def layout_leaves(node: object) -> list[str]:
+    return [node] if isinstance(node, str) else layout_leaves(node["first"]) + layout_leaves(node["second"])
+
+
+def test_shipped_layout_reads_relayed_fields_and_draws_the_cdn_thresholds() -> None:
+    layout = json.loads(LAYOUT.read_text(encoding="utf-8"))
+    panels = layout["configById"]
+    assert sorted(layout_leaves(layout["layout"])) == sorted(panels)
+    for panel, config in panels.items():
+        for value in panel_paths(config):
+            if value in ("0.1", "0.2"):
+                continue
+            topic, _, rest = value.partition(".")
+            assert topic in live_view.DEFAULT_TOPICS, (panel, value)
+            field_name = re.match(r"\w+", rest).group(0)
+            assert re.search(rf"^\S+\s+{field_name}\b", find_msg("maglev_msgs", TYPES[topic]), re.M), (panel, value)
+    assert panel_paths(panels["Plot!cdn"]) == ["/maglev/monitor/cdn.cdn", "0.1", "0.2"]
+    assert panels["Indicator!level"]["path"] == "/maglev/monitor/cdn.level"
+    assert panels["RawMessages!alarm"]["topicPath"] == "/maglev/monitor/alarm.text"
