@@ -5,7 +5,8 @@ maglev's launch files use, with the same spelling, so a file works unchanged
 with the real ``ros2 launch``: ``launch`` with ``arg``, ``let``, ``set_env``,
 ``include`` and ``node`` (``pkg``, ``exec``, ``name``, ``namespace``,
 ``param`` with ``name``/``value`` or ``from``, ``remap``, ``args``,
-``ros_args``, ``output``, ``on_exit``, ``env``). Substitutions: ``$(var)``,
+``ros_args``, ``output``, ``on_exit``, ``env``, and the conditions ``if`` /
+``unless``). Substitutions: ``$(var)``,
 ``$(find-pkg-share)``, ``$(find-pkg-prefix)``, ``$(env)``, ``$(dirname)``.
 Errors name the file, the line and the field.
 """
@@ -25,7 +26,10 @@ from maglev_ros2.packages import LookupError_, executable_path, package_prefix, 
 
 OUTPUT_CHOICES = ("screen", "log", "both")
 ON_EXIT_CHOICES = ("shutdown",)
-NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "args", "ros_args", "output", "on_exit", "env"}
+NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "args", "ros_args", "output", "on_exit", "env",
+             "if", "unless"}
+# What launch's IfCondition / UnlessCondition accept (case-insensitive); anything else is an error.
+CONDITION_VALUES = {"true": True, "1": True, "false": False, "0": False}
 _SUBSTITUTION = re.compile(r"\$\(([a-z-]+)((?:\s+[^)\s]+)*)\s*\)")
 
 
@@ -305,9 +309,25 @@ def _remap_arguments(context: _Context, body: _Mapping, where: str) -> list[str]
     return result
 
 
+def _condition_holds(context: _Context, body: _Mapping, where: str) -> bool:
+    """Whether the action's ``if`` is true and its ``unless`` false (a missing one holds)."""
+    holds = True
+    for key, wanted in (("if", True), ("unless", False)):
+        if key not in body:
+            continue
+        line = body.key_lines.get(key, body.line)
+        text = str(context.substitute(body[key], line, f"{where}.{key}")).strip().lower()
+        if text not in CONDITION_VALUES:
+            raise context.error(line, f"{where}.{key}", f"'{text}' is not a condition: write true, false, 1 or 0")
+        holds = holds and CONDITION_VALUES[text] == wanted
+    return holds
+
+
 def _node(parse: _Parse, body: _Mapping, where: str) -> None:
     description, context = parse.description, parse.context
     _check_keys(context, body, NODE_KEYS, where)
+    if not _condition_holds(context, body, where):
+        return
     package = str(_require(context, body, "pkg", where))
     executable = str(_require(context, body, "exec", where))
     try:

@@ -70,6 +70,15 @@ def test_include_passes_arguments(tmp_path: Path) -> None:
     assert [n.name for n in load(path, {}).nodes] == ["x1"]
 
 
+@pytest.mark.parametrize("flag, started", [
+    ("true", ["with"]), ("False", ["without"]), ("1", ["with"]), ("0", ["without"])])
+def test_if_and_unless_start_a_node_or_not(tmp_path: Path, flag: str, started: list[str]) -> None:
+    nodes = "".join(f"{HEARTBEAT_NODE}    name: {name}\n    {condition}: $(var flag)\n"
+                    for name, condition in (("with", "if"), ("without", "unless")))
+    path = write(tmp_path, "launch:\n- arg: {name: flag, default: 'false'}\n" + nodes)
+    assert [n.name for n in load(path, {"flag": flag}).nodes] == started
+
+
 @pytest.mark.parametrize("body, expected", [
     ("launch:\n- node:\n    pkg: maglev_common\n", ":3: launch[0].node: missing required field 'exec'"),
     ("launch:\n- nod:\n    pkg: x\n", ":2: launch[0]: unknown action 'nod'"),
@@ -78,6 +87,8 @@ def test_include_passes_arguments(tmp_path: Path) -> None:
     ("launch:\n- node:\n    pkg: maglev_common\n    exec: nope\n",
      ":4: launch[0].node.exec: maglev_common/nope: No executable"),
     ("launch:\n- node:\n    pkg: [unclosed\n", ":4: yaml:"),
+    (HEARTBEAT_NODE.replace("- node:", "launch:\n- node:") + "    if: maybe\n",
+     ":5: launch[0].node.if: 'maybe' is not a condition: write true, false, 1 or 0"),
     ("nodes: []\n", ":1: launch: the file must be a mapping with the single key 'launch'"),
     ("launch:\n- arg: {name: needed}\n", ":2: launch[0].arg: launch argument 'needed' has no default"),
     ("launch:\n- node:\n    pkg: maglev_common\n    exec: heartbeat\n    name: $(var missing)\n",
