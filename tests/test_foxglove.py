@@ -15,11 +15,13 @@ import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 import pytest
 import websockets.exceptions
 import websockets.sync.client
+from ament_index_python.packages import get_package_share_directory
 from network import LS20, containers, matched, simulator_command
 from rclpy.serialization import deserialize_message
 from rosnode import RosTestNode
@@ -27,7 +29,9 @@ from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
 from maglev_common.qos import MONITORING
+from maglev_monitor.config import load_config, with_timing
 from maglev_msgs.msg import CdnStatus, SensorFrame
+from maglev_ros2.launch_file import load
 
 pytestmark = pytest.mark.system
 
@@ -106,6 +110,17 @@ class Relayed:
     wall_ns: tuple[int, int]
 
 
+def final_stamp_ns(steps: int) -> int:
+    """Sim time of the monitor's last window end in a run of ``steps`` steps."""
+    config = with_timing(load_config("ls20"), WINDOW, HOP)
+    updates = (steps - config.window_samples) // config.hop_samples
+    return (config.window_samples - 1 + updates * config.hop_samples) * 1_000_000
+
+
+def stamp_ns(status: CdnStatus) -> int:
+    return status.header.stamp.sec * 10**9 + status.header.stamp.nanosec
+
+
 def monitor_command() -> list[str]:
     return ["ros2", "run", "maglev_monitor", "monitor", "--ros-args", "-p", f"window:={WINDOW}", "-p", f"hop:={HOP}"]
 
@@ -150,10 +165,14 @@ def relayed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Relayed]:
         steps = int(round(DURATION / 1e-3))
         last_step = steps - 1
 
+        end = final_stamp_ns(steps)
+
         def complete() -> bool:
             frames = client.received(1)
             done = bool(frames) and deserialize_message(frames[-1][1], SensorFrame).step == last_step
-            return done and len(client.received(2)) >= len(ros_statuses.snapshot()) > 0
+            lasts = [deserialize_message(cdr, CdnStatus) for _t, cdr in client.received(2)[-1:]]
+            lasts += ros_statuses.snapshot()[-1:]
+            return done and len(lasts) == 2 and all(stamp_ns(status) == end for status in lasts)
 
         wait_until(complete, timeout=30.0, interval=0.1, message="the run's last frame and every CDN status")
         finished = time.time_ns()
@@ -210,3 +229,27 @@ def test_relayed_cdn_equals_what_a_ros_reader_of_the_monitor_got(relayed: Relaye
     ros_values = [[s.cdn, *s.component_dn] for s in relayed.ros_statuses]
     assert np.array_equal(np.asarray(relayed_values), np.asarray(ros_values), equal_nan=True)
 
+
+
+@pytest.mark.parametrize("launch_file", ["network.launch.yaml", "demo.launch.yaml"])
+def test_launch_files_start_the_bridge_only_when_asked(launch_file: str) -> None:
+    path = Path(get_package_share_directory("maglev_bringup")) / "launch" / launch_file
+    given = {"bag": "/tmp/unused"} if launch_file.startswith("demo") else {}
+    assert "foxglove_bridge" not in [node.name for node in load(path, given).nodes]
+    (bridge,) = [node for node in load(path, {**given, "foxglove": "true", "foxglove_address": "0.0.0.0",
+                                              "foxglove_port": "9000"}).nodes if node.name == "foxglove_bridge"]
+    assert bridge.command[bridge.command.index("--ros-args") + 1:] == \
+        ["-r", "__node:=foxglove_bridge", "-p", "address:=0.0.0.0", "-p", "port:=9000"]
+
+
+def test_network_launch_with_foxglove_serves_the_run(start) -> None:
+    launch = start("ros2", "launch", "maglev_bringup", "network.launch.yaml", f"scenario:={LS20}", "duration:=0.3",
+                   "foxglove:=true", "foxglove_port:=0")
+    url = "ws://" + launch.wait_for_line(r"Foxglove WebSocket server on ws://(\S+)").group(1)
+    client = FoxgloveClient(url)
+    try:
+        wait_until(lambda: topics.SENSORS in client.channels(), timeout=30.0, message="the sensors channel")
+        assert client.ops[0]["op"] == "serverInfo"
+    finally:
+        client.close()
+    assert launch.wait(timeout=120) == 0, launch.output
