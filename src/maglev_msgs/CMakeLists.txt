@@ -21,6 +21,9 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/CdnStatus.msg"
   "msg/CdnAlarm.msg"
   "msg/RideComfort.msg"
+  "msg/GuidewayLoad.msg"
+  "msg/GuidewayDeflection.msg"
+  "msg/GuidewaySpans.msg"
   DEPENDENCIES builtin_interfaces std_msgs geometry_msgs
 )
 

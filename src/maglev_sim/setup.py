@@ -26,6 +26,7 @@ setup(
     entry_points={
         "console_scripts": [
             "simulator = maglev_sim.simulator_node:main",
+            "guideway = maglev_sim.guideway_node:main",
             "run_scenario = maglev_sim.cli:main",
             "stability_check = maglev_sim.stability:main",
             "guideway_sweep = maglev_sim.guideway_sweep:main",

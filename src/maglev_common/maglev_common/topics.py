@@ -18,5 +18,8 @@ CDN_ALARM = "/maglev/monitor/alarm"  # maglev_msgs/CdnAlarm, latched
 COMFORT = "/maglev/monitor/comfort"  # maglev_msgs/RideComfort, once per second of sim time
 DIAGNOSTICS = "/diagnostics"  # diagnostic_msgs/DiagnosticArray
 CLOCK = "/clock"  # rosgraph_msgs/Clock
+GUIDEWAY_LOAD = "/maglev/guideway/load"  # maglev_msgs/GuidewayLoad, simulator -> guideway node, per step
+GUIDEWAY_DEFLECTION = "/maglev/guideway/deflection"  # maglev_msgs/GuidewayDeflection, the answer
+GUIDEWAY_SPANS = "/maglev/guideway/spans"  # maglev_msgs/GuidewaySpans, mid-span response per step
 
 CONTROL_NAMESPACE = "/maglev/control"

@@ -1,11 +1,12 @@
 # Something an operator must know about: contact, a controller that stopped
-# answering or came back, rejected input.
+# answering or came back, rejected input, a silent guideway node.
 
 uint8 CONTACT=0
 uint8 CONTROLLER_TIMEOUT=1
 uint8 CONTROLLER_REJOINED=2
 uint8 MESSAGE_REJECTED=3
 uint8 RUN_FINISHED=4
+uint8 GUIDEWAY_TIMEOUT=5       # the guideway node stopped answering: the run ends (no standby)
 
 std_msgs/Header header       # stamp: simulation time of the event
 uint8 kind

@@ -161,15 +161,11 @@ def _capture(work, par, sign, speed, t, loads, x):
 
 
 @_jit
-def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat,
-              par, ipar, speed, track, magnets_on, gw):
-    """Guideway step over [t, t + period] from the captured loads; the new deflection
-    goes to the kernel's columns and the vehicle's derivative and per-point values are
-    evaluated again with it. Returns the kernel status of the new state."""
-    q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, w, rate = gw
-    modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, period,
-               speed, w, rate)
-    t1 = t + period
+def apply_deflection(t1, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat, par,
+                     ipar, speed, track, magnets_on, w, rate):
+    """The vehicle's side of an exchange: the guideway's answer ``w, rate`` (valid from
+    ``t1``) goes to the kernel's columns and the derivative and per-point values are
+    evaluated again with it. Returns the kernel status of the state."""
     for k in range(m):
         par[k, kernel.P_GW] = w[k]
         par[k, kernel.P_GWRATE] = rate[k]
@@ -179,6 +175,18 @@ def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cma
     for r in range(scratch.shape[0]):
         deriv[r] = scratch[r]
     return kernel._check(work, par, m)
+
+
+@_jit
+def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat,
+              par, ipar, speed, track, magnets_on, gw):
+    """Guideway step over [t, t + period] from the captured loads (:func:`modal_step`), then
+    :func:`apply_deflection` of its answer: the two halves a guideway node splits."""
+    q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, w, rate = gw
+    modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, period,
+               speed, w, rate)
+    return apply_deflection(t + period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat,
+                            gmat, jmat, par, ipar, speed, track, magnets_on, w, rate)
 
 
 @_jit
@@ -475,6 +483,14 @@ class Guideway:
                 self.lengths, self.spec.kind == "bench", self.point_slot,
                 0 if self.spec.kind == "bench" else self.spec.window_behind, *self._buffers)
 
+    def midspan(self, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vertical mid-span deflection and acceleration of spans [lo, hi) in the current
+        state (the acceleration from the modal forces of the last step), with their starts."""
+        mid = np.ones(self.n_modes) if self.spec.kind == "bench" else np.sin(0.5 * self._nmode)
+        sl = slice(lo, hi)
+        qdd = self.modal_acceleration(self.q[:, sl], self.qd[:, sl], self.modal_force[:, sl], lo, hi)
+        return self.starts[sl], self.q[0, sl] @ mid, qdd[0] @ mid
+
     def set_static(self, loads, positions) -> None:
         """Put the guideway at rest in static equilibrium under ``loads`` (modal statics)."""
         lo, hi = 0, self.n_spans
@@ -573,25 +589,42 @@ class GuidewayCoupling:
         sim._deriv, sim._work = _evaluate(sim, sim.y, sim.nominal_voltage, 0.0)
 
     # -------------------------------------------------------------- schemes
-    def advance(self, u: np.ndarray) -> tuple[int, int, int]:
-        """One control period with voltages ``u``; returns the kernel's (status, point, substeps)."""
+    def advance(self, u: np.ndarray, answer: tuple[np.ndarray, np.ndarray] | None = None
+                ) -> tuple[int, int, int]:
+        """One control period with voltages ``u``; returns the kernel's (status, point, substeps).
+
+        ``answer`` (staggered only): the guideway's (w, rate) for this period, computed
+        elsewhere (a guideway node) from :meth:`request`; None steps :attr:`beam` here."""
         if self.scheme == "staggered":
-            return self._staggered(u)
+            return self._staggered(u, answer)
+        if answer is not None:
+            raise ValueError("a guideway answer from outside needs the staggered scheme")
         return self._monolithic(u)
 
-    def _staggered(self, u: np.ndarray) -> tuple[int, int, int]:
+    def request(self) -> tuple[np.ndarray, np.ndarray]:
+        """Loads and positions of the exchange step starting now (the forces of the current
+        state): what the guideway needs for its step. Views of the step buffers."""
+        sim = self.sim
+        gw = self.beam.compiled(sim.control_period)
+        _capture(sim._work, sim.system.par, self.sign, self.speed, sim.time, gw[10], gw[11])
+        return gw[10], gw[11]
+
+    def _staggered(self, u: np.ndarray, answer: tuple[np.ndarray, np.ndarray] | None = None
+                   ) -> tuple[int, int, int]:
         """Vehicle over the period with the guideway's last answer, then the guideway step
-        from the forces at the period's start (the same compiled pieces as the fused loop)."""
+        from the forces at the period's start (:meth:`Guideway.step`, or ``answer``: what a
+        guideway node computed from :meth:`request`), then its answer applied."""
         sim, k = self.sim, self._k
         t, period = sim.time, sim.control_period
-        gw = self.beam.compiled(period)
         args = sim.system.args()
-        _capture(sim._work, sim.system.par, self.sign, self.speed, t, gw[10], gw[11])
+        loads, x = self.request()
         status, kk, done = k.advance(sim.y, t, u, sim.substeps, sim.h, sim._deriv, sim._work, *args)
         if status != k.STATUS_OK:
             return status, kk, done
-        status, kk = _exchange(t, period, sim.y, u, sim._deriv, sim._work, self._scratch,
-                               *args, gw)
+        w, rate = self.beam.step(loads, x, period, self.speed) if answer is None else answer
+        status, kk = apply_deflection(t + period, sim.y, u, sim._deriv, sim._work, self._scratch,
+                                      *args, np.ascontiguousarray(w, dtype=np.float64),
+                                      np.ascontiguousarray(rate, dtype=np.float64))
         self.beam.time = t + period
         return status, kk, sim.substeps
 

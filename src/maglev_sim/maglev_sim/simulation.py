@@ -376,9 +376,21 @@ class Simulation:
             force_lateral=self._work[3].copy(), body_accel_z=body[1::2].copy(),
             body_accel_y=body[0::2].copy())
 
-    def advance(self, voltages) -> list[Event]:
+    def guideway_request(self) -> tuple[np.ndarray, np.ndarray]:
+        """(loads, positions) the guideway steps from over the coming period (staggered
+        scheme): what a separate guideway node needs, with the period and the speed."""
+        if self.guideway is None or self.guideway.scheme != "staggered":
+            raise RuntimeError("only a staggered flexible guideway is stepped apart from the vehicle")
+        loads, x = self.guideway.request()
+        return loads.copy(), x.copy()
+
+    def advance(self, voltages, guideway_answer: tuple[np.ndarray, np.ndarray] | None = None
+                ) -> list[Event]:
         """Integrate one control period with ``voltages`` (V, one per control point) held.
 
+        ``guideway_answer``: the rail's (w, w_dot) at the control points at the
+        period's end, from a guideway stepped elsewhere (``Guideway.step`` of
+        :meth:`guideway_request`); None steps the simulation's own guideway.
         Returns the events of this period (empty when all is well); after an
         event the simulation is finished and further calls raise.
         """
@@ -388,7 +400,9 @@ class Simulation:
         if u.shape != (self.model.n_cp,):
             raise ValueError(f"expected {self.model.n_cp} voltages, got shape {u.shape}")
         if self.guideway is not None:
-            status, k, done = self.guideway.advance(u)
+            status, k, done = self.guideway.advance(u, guideway_answer)
+        elif guideway_answer is not None:
+            raise ValueError("a guideway answer for a run on a rigid guideway")
         else:
             status, k, done = kernel.advance(self.y, self.time, u, self.substeps, self.h,
                                              self._deriv, self._work, *self.system.args())

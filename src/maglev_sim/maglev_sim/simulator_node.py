@@ -28,6 +28,14 @@ would. When the node answers again it takes over (``CONTROLLER_REJOINED``).
 Contact (gap <= 0) or lost levitation is reported and ends the run cleanly.
 Messages with NaN values or from unknown control points are rejected and
 counted, never integrated.
+
+Flexible guideway: with ``guideway_node:=true`` (lockstep, a ``staggered``
+guideway) the simulator does not step the guideway itself. With each frame
+it sends the rail loads and positions of the period (``GuidewayLoad``) to
+the ``guideway`` node and waits for its deflections as it waits for the
+voltages; the answer is applied as in the in-process run. A guideway node
+silent for ``controller_timeout`` ends the run (``GUIDEWAY_TIMEOUT``): a
+rail has no hot standby.
 """
 
 from __future__ import annotations
@@ -59,6 +67,8 @@ from maglev_msgs.msg import (
     ControlPoint,
     ControlVoltage,
     ControlVoltageBatch,
+    GuidewayDeflection,
+    GuidewayLoad,
     MagnetForces,
     SensorFrame,
     SimulationEvent,
@@ -158,6 +168,7 @@ class SimulatorNode(Node):
         self.scenario = self._load_scenario()
         self.mode = self._choice("mode", MODES)
         self.sim = Simulation(self.scenario.model, self.scenario)
+        self.guideway_node = self._guideway_node()
         self.n_steps = int(round(self.scenario.settings.duration / self.sim.control_period))
         # Real time starts in lockstep: step 0 waits for every controller, the next ones measure the machine.
         self.calibration_steps = self._positive_int("calibration_steps") if self.mode == "realtime" else 1
@@ -187,7 +198,9 @@ class SimulatorNode(Node):
             f"{self.scenario.settings.speed * 3.6:g} km/h, {self.n_steps} steps of "
             f"{self.sim.control_period * 1e3:g} ms, {self.mode}"
             + (", linearised twin" if self.scenario.settings.linearised else "")
-            + (", sensors as measured" if self.sim.sensors is not None else ""))
+            + (", sensors as measured" if self.sim.sensors is not None else "")
+            + (f", guideway {self.scenario.settings.guideway.name} stepped by the guideway node"
+               if self.guideway_node else ""))
         self.progress_steps = max(1, round(float(self.get_parameter("progress_period").value)
                                            / self.sim.control_period))
         self.awaited_readers = self._awaited_readers()
@@ -221,6 +234,25 @@ class SimulatorNode(Node):
                         "(a monitor, a recorder), so they see the whole run"))
         declare("record_path", "", ParameterDescriptor(
             description="if set, write the run's time series (npz, same keys as the in-process runner) here"))
+        declare("guideway_node", False, ParameterDescriptor(
+            description="step the scenario's (staggered) flexible guideway in the guideway node instead of "
+                        "in-process (lockstep only)"))
+
+    def _guideway_node(self) -> bool:
+        """Whether the guideway node steps the guideway; refused where it cannot."""
+        value = self.get_parameter("guideway_node").value
+        if not isinstance(value, bool):
+            raise StartupError(f"parameter 'guideway_node' must be true or false, got {value!r}")
+        if not value:
+            return False
+        settings = self.scenario.settings
+        if settings.guideway is None or settings.guideway_scheme != "staggered":
+            has = settings.guideway_scheme if settings.guideway is not None else "no guideway"
+            raise StartupError("parameter 'guideway_node': the scenario needs a flexible guideway ('guideway:') "
+                               f"with guideway_scheme staggered, has {has}")
+        if self.mode != "lockstep":
+            raise StartupError("parameter 'guideway_node': only in mode lockstep (a late rail cannot be held)")
+        return True
 
     def _load_scenario(self) -> Scenario:
         name = str(self.get_parameter("scenario").value)
@@ -253,6 +285,15 @@ class SimulatorNode(Node):
         self.diagnostics_publisher = publisher(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
         self.create_subscription(ControlVoltage, topics.VOLTAGE, self._on_voltage, CONTROL_LOOP, raw=True)
         self.create_subscription(ControlVoltageBatch, topics.VOLTAGE_BATCH, self._on_batch, CONTROL_LOOP, raw=True)
+        self.guideway_answer: tuple[np.ndarray, np.ndarray] | None = None  # the guideway node's, this step
+        self.guideway_counts = {"guideway_answers": 0, "guideway_stale": 0, "guideway_rejected": 0}
+        self.guideway_fault = ""
+        if self.guideway_node:
+            self.load_publisher = publisher(GuidewayLoad, topics.GUIDEWAY_LOAD, CONTROL_LOOP)
+            self.create_subscription(GuidewayDeflection, topics.GUIDEWAY_DEFLECTION, self._on_deflection,
+                                     CONTROL_LOOP, raw=True)
+        self.load_bytes = b""
+        self.load_writer = None
         self.ids = np.arange(self.sim.n_cp, dtype=np.uint16)
         self.vibration = SampleBatcher(self._positive_int("vibration_batch"),
                                        (len(self.body_names), len(self.body_names), self.sim.n_cp))
@@ -288,12 +329,17 @@ class SimulatorNode(Node):
         self.frame = frame
         self.book.new_step()
         self.frame_bytes = self._frame_bytes(frame)
+        if self.guideway_node:
+            self.guideway_answer = None
+            self.load_bytes = self._load_bytes(frame)
 
     def _send_frame(self) -> None:
         """Publish the sampled frame (sensors; vibration and clock when due), start waiting."""
         frame = self.frame
         self.step_started_wall = time.monotonic()
         self.last_send_wall = self.step_started_wall
+        if self.guideway_node:
+            self.load_publisher.publish(self.load_bytes)
         self.frame_publisher.publish(self.frame_bytes)
         # While the controllers work: the hot standby's answer to the same frame, and the vibration.
         self.standby_voltage = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
@@ -315,6 +361,16 @@ class SimulatorNode(Node):
                 **numbers, "header.frame_id": self.scenario.model.name, "speed": speed,
                 "control_point_ids": self.ids})
         return self.frame_writer.encode(numbers)
+
+    def _load_bytes(self, frame: PhysicsFrame) -> bytes:
+        """The guideway's request for the period starting at ``frame``."""
+        loads, positions = self.sim.guideway_request()
+        numbers = {**stamp_fields(round(frame.time * 1e9)), "step": frame.step, "load": loads, "position": positions}
+        if self.load_writer is None:
+            self.load_writer = codec(GuidewayLoad).fixed({
+                **numbers, "header.frame_id": self.scenario.model.name, "dt": self.sim.control_period,
+                "velocity": float(self.scenario.settings.speed)})
+        return self.load_writer.encode(numbers)
 
     def _publish_vibration(self, batch: Batch) -> None:
         vertical, lateral, force = batch.series
@@ -358,6 +414,28 @@ class SimulatorNode(Node):
             return
         self._take(message.step, message.control_point_ids, message.voltage)
 
+    def _on_deflection(self, data: bytes) -> None:
+        """The guideway node's answer: kept when it answers the current step with finite values."""
+        if self.finished or self.frame is None:
+            return
+        message = codec(GuidewayDeflection).decode(data)
+        if message.step != self.sim.step or self.guideway_answer is not None:
+            self.guideway_counts["guideway_stale"] += 1
+            return
+        w, rate = message.deflection, message.rate
+        shaped = len(w) == len(rate) == self.sim.n_cp
+        if not (shaped and np.isfinite(w).all() and np.isfinite(rate).all()):
+            self.guideway_counts["guideway_rejected"] += 1
+            return
+        self.guideway_counts["guideway_answers"] += 1
+        self.guideway_answer = (np.array(w), np.array(rate))
+        if bool(np.all(self.book.answered | self.faulted)):
+            self._step()
+
+    def _guideway_waiting(self) -> bool:
+        """Whether this step still waits for the guideway node."""
+        return self.guideway_node and self.guideway_answer is None
+
     def _take(self, step: int, points: np.ndarray, voltages: np.ndarray) -> None:
         if self.finished:
             return
@@ -370,7 +448,7 @@ class SimulatorNode(Node):
             text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
             self.get_logger().info(text)
             self._event(SimulationEvent.CONTROLLER_REJOINED, text, int(point))
-        if not bool(np.all(self.book.answered | self.faulted)):
+        if not bool(np.all(self.book.answered | self.faulted)) or self._guideway_waiting():
             return
         if self._lockstep_now():
             self._step()
@@ -393,7 +471,7 @@ class SimulatorNode(Node):
         voltages = np.where(self.faulted, self.standby_voltage, self.book.voltage)
         if self.recording:
             self.history.append((frame, voltages.copy()))
-        events = self.sim.advance(voltages)
+        events = self.sim.advance(voltages, self.guideway_answer) if self.guideway_node else self.sim.advance(voltages)
         self._mark_progress()
         if events:
             for event in events:
@@ -448,12 +526,25 @@ class SimulatorNode(Node):
             return
         waited = now - self.step_started_wall
         timeout = float(self.get_parameter("startup_timeout" if self.sim.step == 0 else "controller_timeout").value)
-        if waited >= timeout:
+        if waited >= timeout and self._guideway_waiting():
+            self._guideway_timeout(waited)
+        elif waited >= timeout:
             self._fault(np.flatnonzero(~(self.book.answered | self.faulted)), waited)
             self._step()
         elif now - self.last_send_wall >= float(self.get_parameter("resend_period").value):
             self.last_send_wall = now
-            self.frame_publisher.publish(self.frame_bytes)
+            if not bool(np.all(self.book.answered | self.faulted)):
+                self.frame_publisher.publish(self.frame_bytes)
+            if self._guideway_waiting():
+                self.load_publisher.publish(self.load_bytes)
+
+    def _guideway_timeout(self, waited: float) -> None:
+        """A silent guideway node ends the run: without the rail's answer no step is possible."""
+        self.guideway_fault = (f"guideway node did not answer step {self.sim.step} for {waited:.2f} s "
+                               f"(no {topics.GUIDEWAY_DEFLECTION}): there is no standby for the guideway, run ended")
+        self.get_logger().error(self.guideway_fault)
+        self._event(SimulationEvent.GUIDEWAY_TIMEOUT, self.guideway_fault)
+        self._finish("ended by guideway timeout", status=1)
 
     def _awaited_readers(self) -> dict[CountedPublisher, int]:
         """The ``wait_for_subscribers`` entries as publisher -> matched readers required."""
@@ -522,7 +613,7 @@ class SimulatorNode(Node):
         wall = time.monotonic() - self.running_since
         return (self.sim.time - self.sim.control_period) / wall if wall > 0 else math.inf
 
-    def _finish(self, reason: str) -> None:
+    def _finish(self, reason: str, status: int = 0) -> None:
         self.finished = True
         self._flush_vibration()
         wall = time.monotonic() - self.started_wall
@@ -532,7 +623,7 @@ class SimulatorNode(Node):
         self.get_logger().info(text)
         self._event(SimulationEvent.RUN_FINISHED, text)
         self._publish_diagnostics()
-        request_stop(0, reason)
+        request_stop(status, reason)
 
     # ------------------------------------------------------------ health
     def _diagnostics_due(self) -> None:
@@ -549,6 +640,8 @@ class SimulatorNode(Node):
         level, message = DiagnosticStatus.OK, "running"
         if self.sim.events:
             level, message = DiagnosticStatus.ERROR, str(self.sim.events[0])
+        elif self.guideway_fault:
+            level, message = DiagnosticStatus.ERROR, self.guideway_fault
         elif faulted:
             level, message = DiagnosticStatus.ERROR, "control points on standby: " + ", ".join(faulted)
         elif self.book.counts["rejected_nan"] or self.book.counts["rejected_unknown"]:
@@ -560,7 +653,7 @@ class SimulatorNode(Node):
         values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
                   "real_time_factor": f"{self.real_time_factor():.4f}", "faulted": ",".join(faulted),
                   "control_rate_hz": f"{1.0 / self.sim.control_period:g}", "late_last_second": f"{late_share:.4f}",
-                  **self.book.counts,
+                  **self.book.counts, **(self.guideway_counts if self.guideway_node else {}),
                   **{f"published {topic}": count for topic, count in publish_counts(self.counted).items()}}
         self.diagnostics_publisher.publish(DiagnosticArray(
             header=Header(stamp=self.get_clock().now().to_msg()),

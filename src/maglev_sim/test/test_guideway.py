@@ -253,3 +253,34 @@ def test_guideway_sweep_cli_writes_csv_and_figure(tmp_path) -> None:
     bad = tmp_path / "bad.yaml"
     bad.write_text("base: {vehicle: ls20}\nspeeds_kmh: [100.0]\nmasses: [1.0]\n", encoding="utf-8")
     assert main([str(bad), "-o", str(tmp_path / "bad")]) == 2
+
+
+def test_guideway_stepped_apart_equals_the_staggered_run_bit_for_bit() -> None:
+    """What a guideway node does: its own Guideway (built from the same scenario) steps from
+    the simulation's request, and the simulation applies the answer; no bit differs from the
+    staggered run that steps its own guideway."""
+    from maglev_control.gains import make_bank
+    from maglev_sim.simulation import Simulation
+
+    sc = scenario_from({"vehicle": "ls20", "speed_kmh": 100.0, "duration": 0.3,
+                        "guideway": "ls20_girder", "guideway_start": 0.0})
+    inside, vehicle, node = (Simulation(sc.model, sc) for _ in range(3))
+    banks = [make_bank(inside.layout, sc.gains) for _ in range(2)]
+    beam = node.guideway.beam  # the node's guideway, at rest under the static loads as the simulator's
+    for _ in range(300):
+        voltages = []
+        for sim, bank in zip((inside, vehicle), banks, strict=True):
+            f = sim.sample()
+            voltages.append(bank.update(f.gap, f.gap_rate, f.accel, f.current))
+        assert np.array_equal(*voltages)
+        loads, positions = vehicle.guideway_request()
+        answer = beam.step(loads, positions, vehicle.control_period, vehicle.settings.speed)
+        assert not inside.advance(voltages[0]) and not vehicle.advance(voltages[1], answer)
+        assert np.array_equal(inside.y, vehicle.y)
+    assert np.abs(inside.guideway.beam.q).max() > 0.0
+    assert np.array_equal(inside.guideway.beam.q, beam.q)
+    starts, w_mid, acc_mid = beam.midspan(0, beam.n_spans)
+    assert starts[0] == 0.0 and w_mid[0] > 0.0 and np.isfinite(acc_mid).all()
+    with pytest.raises(ValueError, match="rigid"):
+        Simulation(sc.model, scenario_from({"vehicle": "ls20", "duration": 0.1})).advance(
+            voltages[0], answer)
