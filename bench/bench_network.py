@@ -111,10 +111,15 @@ def stop_all(processes: list[subprocess.Popen]) -> None:
 
 
 def network_run(scenario: str, duration: float, mode: str = "lockstep", processes: int = 1,
-                monitor_and_recorder: bool = False) -> dict[str, float | str]:
-    """Run simulator + PID containers (+ monitor and recorder, as the demo); the simulator's steady figures."""
+                monitor_and_recorder: bool = False, guideway_node: bool = False) -> dict[str, float | str]:
+    """Run simulator + PID containers (+ monitor and recorder, as the demo; + the guideway node);
+    the simulator's steady figures."""
     helpers = []
     sim_params = ["-p", f"scenario:={scenario}", "-p", f"duration:={duration}", "-p", f"mode:={mode}"]
+    if guideway_node:
+        helpers.append(start_quiet(["ros2", "run", "maglev_sim", "guideway", "--ros-args",
+                                    "-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]))
+        sim_params += ["-p", "guideway_node:=true"]
     with tempfile.TemporaryDirectory(prefix="bench-network-") as scratch:
         if monitor_and_recorder:
             helpers.append(start_quiet(["ros2", "run", "maglev_monitor", "monitor", "--ros-args",

@@ -14,7 +14,16 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Header
 
 from maglev_common.cdr import CdrError, codec, stamp_fields
-from maglev_msgs.msg import BodyAccelerations, ControlVoltage, ControlVoltageBatch, MagnetForces, SensorFrame
+from maglev_msgs.msg import (
+    BodyAccelerations,
+    ControlVoltage,
+    ControlVoltageBatch,
+    GuidewayDeflection,
+    GuidewayLoad,
+    GuidewaySpans,
+    MagnetForces,
+    SensorFrame,
+)
 
 RNG = np.random.default_rng(7)
 
@@ -44,6 +53,10 @@ def examples(n: int, frame_id: str) -> list[object]:
         MagnetForces(header=header(frame_id), step=13, sample_count=2, sample_period=1e-3, control_point_ids=ids,
                      force=doubles(2 * n)),
         Clock(clock=header(frame_id).stamp),
+        GuidewayLoad(header=header(frame_id), step=17, dt=1e-3, velocity=22.2, load=doubles(n), position=doubles(n)),
+        GuidewayDeflection(header=header(frame_id), step=19, deflection=doubles(n), rate=doubles(n)),
+        GuidewaySpans(header=header(frame_id), step=23, span_index=[int(k) for k in range(n)],
+                      span_start=doubles(n), deflection=doubles(n), acceleration=doubles(n)),
     ]
 
 
