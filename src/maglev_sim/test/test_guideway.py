@@ -282,5 +282,5 @@ def test_guideway_stepped_apart_equals_the_staggered_run_bit_for_bit() -> None:
     starts, w_mid, acc_mid = beam.midspan(0, beam.n_spans)
     assert starts[0] == 0.0 and w_mid[0] > 0.0 and np.isfinite(acc_mid).all()
     with pytest.raises(ValueError, match="rigid"):
-        Simulation(sc.model, scenario_from({"vehicle": "ls20", "duration": 0.1})).advance(
+        Simulation(sc.model, scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 0.1})).advance(
             voltages[0], answer)
