@@ -1,6 +1,7 @@
 """The network across hosts: simulator, PID nodes and a listener on three
 hosts (network namespaces joined by a bridge), discovering each other over
-UDP multicast as separate machines on one subnet would."""
+UDP multicast as separate machines on one subnet would; and the simulator,
+the PID nodes and the guideway node on three hosts."""
 
 from __future__ import annotations
 
@@ -99,4 +100,30 @@ def test_lockstep_run_across_three_hosts_equals_the_in_process_run(hosts: Hosts,
     steps = len(distributed["time"])
     assert steps == round(DURATION / 1e-3)
     for key in ("gap", "current", "accel", "voltage"):
+        np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)
+
+
+GIRDER, GIRDER_DURATION = "ls20_girder_80kmh", 2.0
+
+
+def test_guideway_node_on_its_own_host_equals_the_staggered_in_process_run(hosts: Hosts, tmp_path: Path) -> None:
+    """The guideway node on the third host answers each step's loads over the wire; no bit differs."""
+    record = tmp_path / "guideway_across_hosts.npz"
+    started: list[RosProcess] = []
+    try:
+        simulator = hosts.run("simulator", *simulator_command(GIRDER, GIRDER_DURATION, f"record_path:={record}",
+                                                              "guideway_node:=true"))
+        started.append(simulator)
+        started.append(hosts.run("listener", "ros2", "run", "maglev_sim", "guideway", "--ros-args",
+                                 "-p", f"scenario:={GIRDER}", "-p", f"duration:={GIRDER_DURATION}"))
+        started.append(hosts.run("controllers", "ros2", "run", "maglev_control", "pid_container"))
+        assert simulator.wait(timeout=120) == 0, simulator.output
+    finally:
+        for process in reversed(started):
+            process.stop()
+    distributed = np.load(record)
+    expected = run(load_scenario(GIRDER).with_duration(GIRDER_DURATION), mode="stepwise").series
+    steps = len(distributed["time"])
+    assert steps == round(GIRDER_DURATION / 1e-3)
+    for key in ("gap", "gap_rate", "current", "accel", "voltage"):
         np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)

@@ -27,6 +27,7 @@ from maglev_bag.mcapfile import ScanResult, scan
 from maglev_common import topics
 from maglev_common.cdr import codec
 from maglev_common.qos import EVENT_LOG, MONITORING, VIBRATION
+from maglev_monitor.guideway_figure import plot_guideway, span_series
 from maglev_msgs.msg import GuidewaySpans, SimulationEvent
 from maglev_sim.runner import run
 from maglev_sim.scenario import load_scenario
@@ -97,6 +98,10 @@ def test_network_with_the_guideway_node_equals_the_staggered_in_process_run(star
     in_bag = [message for message in BagReader(bag).messages([topics.GUIDEWAY_SPANS])]
     assert [codec(GuidewaySpans).decode(m.data).step for m in in_bag] == list(range(STEPS))
     assert BagReader(bag).topics[topics.GUIDEWAY_SPANS].type == "maglev_msgs/msg/GuidewaySpans"
+    series = span_series(bag)  # what analyze plots as guideway.png
+    assert sorted(series) == [0, 1] and len(series[0][0]) == STEPS
+    assert np.array_equal(series[0][1], [m.deflection[0] for m in received])
+    assert plot_guideway(bag, tmp_path).name == "guideway.png" and (tmp_path / "guideway.png").stat().st_size > 0
 
 
 def test_a_killed_guideway_node_ends_the_run_with_an_error_that_names_it(start, ros: RosTestNode) -> None:

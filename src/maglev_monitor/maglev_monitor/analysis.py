@@ -25,6 +25,9 @@ are complete):
   the comfort bands; the whole run's values and Sperling's Wz are in
   ``summary.json`` under ``comfort``, computed as the live monitor's
   ``/maglev/monitor/comfort`` is, by :mod:`maglev_monitor.comfort`).
+- ``guideway.png`` when the bag holds the guideway node's
+  ``/maglev/guideway/spans`` (mid-span deflection and acceleration per span,
+  :mod:`maglev_monitor.guideway_figure`).
 
 Exit status: 0; 2 for bad input (bag, topics, configuration), with one line
 naming the file and what is wrong; 1 for a failure while analysing or writing.
@@ -55,6 +58,7 @@ from .alarm import AlarmEvent, Level
 from .comfort import COMFORT_BANDS, WD, WK, ComfortValues, record_comfort, running_rms, sperling_rating, weighted
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
+from .guideway_figure import plot_guideway
 from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
 from .rolling import CDN_SOURCE
 from .sources import ACCELERATIONS as ACCELERATION_TOPIC
@@ -583,6 +587,7 @@ def write_outputs(analysis: Analysis, outdir: Path) -> dict[str, Any]:
         report = summary(analysis)
         (staging / "summary.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
         plot(analysis, staging)
+        plot_guideway(analysis.bag, staging)  # guideway.png, when the guideway node's spans were recorded
         if outdir.exists():
             for item in staging.iterdir():
                 os.replace(item, outdir / item.name)
