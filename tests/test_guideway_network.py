@@ -37,6 +37,8 @@ pytestmark = pytest.mark.system
 SCENARIO = "ls20_girder_80kmh"  # ls20 on seed 001's girders, the German high spectrum
 DURATION = 1.0  # s: the vehicle's front crosses onto the second span at about 0.4 s
 STEPS = round(DURATION / 1e-3)
+SPANS_PERIOD = 10  # the guideway node's default: a GuidewaySpans message every 10 steps
+SPAN_STEPS = list(range(0, STEPS, SPANS_PERIOD))
 COMPARED = ("gap", "gap_rate", "current", "accel", "voltage", "force", "body_accel_z", "body_accel_y")
 
 
@@ -78,8 +80,8 @@ def test_network_with_the_guideway_node_equals_the_staggered_in_process_run(star
     simulator.wait_for_line(r"stepped by the guideway node")
     containers(start, 1)
     assert simulator.wait(timeout=180) == 0, simulator.output
-    wait_until(lambda: len(spans.snapshot()) >= STEPS and len(recorded_span_steps(bag)) >= STEPS, timeout=30,
-               interval=0.2, message=f"{STEPS} spans messages at the test node and in the bag")
+    wait_until(lambda: len(spans.snapshot()) >= len(SPAN_STEPS) and len(recorded_span_steps(bag)) >= len(SPAN_STEPS),
+               timeout=30, interval=0.2, message=f"{len(SPAN_STEPS)} spans messages at the test node and in the bag")
     assert recorder.stop(signal.SIGINT) == 0, recorder.output
     assert guideway.stop() == 0, guideway.output
     assert f"{STEPS} steps integrated, 0 requests refused" in guideway.output
@@ -91,15 +93,15 @@ def test_network_with_the_guideway_node_equals_the_staggered_in_process_run(star
         np.testing.assert_array_equal(distributed[key], expected[key][:STEPS], err_msg=key)
 
     received = spans.snapshot()
-    assert [m.step for m in received] == list(range(STEPS))
+    assert [m.step for m in received] == SPAN_STEPS
     assert list(received[0].span_index) == [0] and list(received[-1].span_index) == [0, 1]  # it rolls onto span 1
     assert received[0].deflection[0] > 1e-4  # the static mid-span deflection under the vehicle
     assert all(np.isfinite(m.acceleration).all() for m in received)
     in_bag = [message for message in BagReader(bag).messages([topics.GUIDEWAY_SPANS])]
-    assert [codec(GuidewaySpans).decode(m.data).step for m in in_bag] == list(range(STEPS))
+    assert [codec(GuidewaySpans).decode(m.data).step for m in in_bag] == SPAN_STEPS
     assert BagReader(bag).topics[topics.GUIDEWAY_SPANS].type == "maglev_msgs/msg/GuidewaySpans"
     series = span_series(bag)  # what analyze plots as guideway.png
-    assert sorted(series) == [0, 1] and len(series[0][0]) == STEPS
+    assert sorted(series) == [0, 1] and len(series[0][0]) == len(SPAN_STEPS)
     assert np.array_equal(series[0][1], [m.deflection[0] for m in received])
     assert plot_guideway(bag, tmp_path).name == "guideway.png" and (tmp_path / "guideway.png").stat().st_size > 0
 

@@ -50,6 +50,7 @@ step is unconditionally stable and its only error is the co-simulation lag.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -110,7 +111,8 @@ def modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, load
     (directions, spans, modes) over ``dt`` with point ``loads`` held at their mid-step
     positions, then write deflection and rate at the end positions into ``w, rate``.
     Modal forces of the step go to ``mf``. Only the spans from ``behind`` spans behind the
-    rearmost point to the foremost one are integrated (the sliding window)."""
+    rearmost point to the foremost one are integrated (the sliding window); returns that
+    window's span range (lo, hi)."""
     p11, p12, p21, p22, g1, g2 = maps
     nd, nj, nm = q.shape
     m = x.shape[0]
@@ -150,6 +152,7 @@ def modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, load
             phi, dphi = _shape(bench, n, s, lengths[j])
             w[k] += q[d, j, n] * phi
             rate[k] += qd[d, j, n] * phi + vel * q[d, j, n] * dphi
+    return lo, hi
 
 
 @_jit
@@ -350,6 +353,7 @@ class Guideway:
         self.spec = spec
         self.channels = np.asarray(channels, dtype=np.int64)
         self.starts, self.lengths = self._layout(extent)
+        self._start_list = self.starts.tolist()
         dirs = spec.directions
         self._slot = np.array([dirs.index(d) if d in dirs else -1 for d in DIRECTIONS])
         self.point_slot = self._slot[self.channels]
@@ -362,8 +366,10 @@ class Guideway:
                 self.omega[i, j] = spec.omega(d, length)
                 self.mass[i, j] = spec.modal_mass(length)
         self.n_modes = nm
+        self._mid = np.ones(nm) if spec.kind == "bench" else np.sin(0.5 * np.arange(1, nm + 1) * math.pi)
         self._nmode = np.arange(1, nm + 1) * math.pi
         self._zoh_dt = None
+        self.last_window = (0, 0)  # span range [lo, hi) the last step integrated
         self._zoh_maps: tuple[np.ndarray, ...] = ()
         self.q = None
         self.reset()
@@ -426,9 +432,12 @@ class Guideway:
         """Span range [lo, hi) integrated for loads at these positions (sliding window)."""
         if self.spec.kind == "bench":
             return 0, 1
-        x = np.concatenate([np.asarray(p, dtype=np.float64).ravel() for p in position_sets])
-        j = np.clip(np.searchsorted(self.starts, x, side="right") - 1, 0, self.n_spans - 1)
-        return max(0, int(j.min()) - self.spec.window_behind), int(j.max()) + 1
+        lo = min(float(np.min(p)) for p in position_sets)
+        hi = max(float(np.max(p)) for p in position_sets)
+        last = self.n_spans - 1  # span index of x: the last start <= x, clipped to the layout (monotone in x)
+        j_lo = min(max(bisect.bisect_right(self._start_list, lo) - 1, 0), last)
+        j_hi = min(max(bisect.bisect_right(self._start_list, hi) - 1, 0), last)
+        return max(0, j_lo - self.spec.window_behind), j_hi + 1
 
     # ---------------------------------------------------------------- pure pieces
     def modal_forces(self, loads, positions, lo: int, hi: int) -> np.ndarray:
@@ -467,7 +476,7 @@ class Guideway:
         gw = self.compiled(dt)
         gw[10][:] = loads
         gw[11][:] = positions
-        modal_step(*gw[:12], float(dt), float(velocity), gw[12], gw[13])
+        self.last_window = modal_step(*gw[:12], float(dt), float(velocity), gw[12], gw[13])
         self.time += dt
         return gw[12].copy(), gw[13].copy()
 
@@ -486,10 +495,10 @@ class Guideway:
     def midspan(self, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Vertical mid-span deflection and acceleration of spans [lo, hi) in the current
         state (the acceleration from the modal forces of the last step), with their starts."""
-        mid = np.ones(self.n_modes) if self.spec.kind == "bench" else np.sin(0.5 * self._nmode)
-        sl = slice(lo, hi)
-        qdd = self.modal_acceleration(self.q[:, sl], self.qd[:, sl], self.modal_force[:, sl], lo, hi)
-        return self.starts[sl], self.q[0, sl] @ mid, qdd[0] @ mid
+        q, qd, f = self.q[0, lo:hi], self.qd[0, lo:hi], self.modal_force[0, lo:hi]
+        om = self.omega[0, lo:hi]
+        qdd = f / self.mass[0, lo:hi] - (2.0 * self.spec.damping_ratio) * om * qd - om * om * q
+        return self.starts[lo:hi], q @ self._mid, qdd @ self._mid
 
     def set_static(self, loads, positions) -> None:
         """Put the guideway at rest in static equilibrium under ``loads`` (modal statics)."""
@@ -617,7 +626,8 @@ class GuidewayCoupling:
         sim, k = self.sim, self._k
         t, period = sim.time, sim.control_period
         args = sim.system.args()
-        loads, x = self.request()
+        if answer is None:
+            loads, x = self.request()  # before the vehicle moves: the forces at the period's start
         status, kk, done = k.advance(sim.y, t, u, sim.substeps, sim.h, sim._deriv, sim._work, *args)
         if status != k.STATUS_OK:
             return status, kk, done

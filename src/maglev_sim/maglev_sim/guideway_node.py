@@ -13,8 +13,10 @@ the simulator (the span layout covers the run, and the initial state is the
 static deflection under the vehicle at rest), so both must be given the
 same values. The rail's state starts at step 0: a node that joins a running
 run cannot take over (the simulator ends such a run after
-``controller_timeout``). Per step it also publishes the vertical mid-span
-deflection and acceleration of the spans it integrates (``GuidewaySpans``).
+``controller_timeout``). Every ``spans_period`` steps (default 10: 100 Hz,
+well above the girders' first modes) it also publishes the vertical
+mid-span deflection and acceleration of the spans it integrates
+(``GuidewaySpans``), after its answer, off the loop's critical path.
 Loop messages travel as CDR bytes (:mod:`maglev_common.cdr`).
 """
 
@@ -46,6 +48,11 @@ class GuidewayNode(Node):
             description="packaged scenario name or YAML path: the simulator's (it names the guideway)"))
         self.declare_parameter("duration", 0.0, ParameterDescriptor(
             description="s of simulated time, the simulator's (the spans laid out cover the run); 0 = the scenario's"))
+        self.declare_parameter("spans_period", 10, ParameterDescriptor(
+            description="control steps between GuidewaySpans messages (>= 1; 10 = 100 Hz at 1 kHz control)"))
+        self.spans_period = self.get_parameter("spans_period").value
+        if isinstance(self.spans_period, bool) or not isinstance(self.spans_period, int) or self.spans_period < 1:
+            raise StartupError(f"parameter 'spans_period' must be an integer >= 1, got {self.spans_period!r}")
         scenario = self._load_scenario()
         self.beam = Simulation(scenario.model, scenario).guideway.beam
         self.frame_id = scenario.model.name
@@ -95,8 +102,8 @@ class GuidewayNode(Node):
             self._answer_writer = codec(GuidewayDeflection).fixed({**numbers, "header.frame_id": self.frame_id})
         self.answer = self._answer_writer.encode(numbers)
         self.deflection_publisher.publish(self.answer)
-        position = np.asarray(message.position)
-        self._publish_spans(end, step, *self.beam.window(position, position + message.velocity * message.dt))
+        if step % self.spans_period == 0:
+            self._publish_spans(end, step, *self.beam.last_window)
 
     def _refuse(self, step: int, points: int) -> None:
         """Loads this node cannot integrate: said once per kind, counted always."""
