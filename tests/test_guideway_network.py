@@ -137,3 +137,12 @@ def test_guideway_node_without_a_flexible_guideway_is_a_clear_start_up_error() -
     code, output = run_to_end("ros2", "run", "maglev_sim", "guideway", "--ros-args", "-p",
                               "scenario:=ls20_german_high_80kmh")
     assert code == 2 and "no flexible guideway" in output and "Traceback" not in output, output
+
+
+def test_the_guideway_network_launch_runs_to_the_end_and_stops_every_node(start) -> None:
+    launch = start("ros2", "launch", "maglev_bringup", "guideway_network.launch.yaml", f"scenario:={SCENARIO}",
+                   "duration:=0.3")
+    assert launch.wait(timeout=120) == 0, launch.output
+    assert "stepped by the guideway node" in launch.output and "duration reached: 300 steps" in launch.output
+    assert "300 steps integrated, 0 requests refused" in launch.output
+    assert launch.output.count("process has finished cleanly") == 3, launch.output
