@@ -146,3 +146,18 @@ def test_the_guideway_network_launch_runs_to_the_end_and_stops_every_node(start)
     assert "stepped by the guideway node" in launch.output and "duration reached: 300 steps" in launch.output
     assert "300 steps integrated, 0 requests refused" in launch.output
     assert launch.output.count("process has finished cleanly") == 3, launch.output
+
+
+def test_one_guideway_node_serves_two_runs_each_equal_to_the_in_process_run(start, tmp_path: Path) -> None:
+    """A second simulator's step 0 starts the rail from its static state again."""
+    duration, steps = 0.3, 300
+    guideway = start(*guideway_command(duration))
+    expected = run(load_scenario(SCENARIO).with_duration(duration), mode="stepwise").series
+    for attempt in range(2):
+        record = tmp_path / f"run{attempt}.npz"
+        simulator = start(*simulator_command(SCENARIO, duration, f"record_path:={record}", "guideway_node:=true"))
+        (container,) = containers(start, 1)  # a fresh one: the controllers' integrators start again too
+        assert simulator.wait(timeout=120) == 0, simulator.output
+        assert container.stop() == 0
+        np.testing.assert_array_equal(np.load(record)["gap"], expected["gap"][:steps], err_msg=f"run {attempt}")
+    guideway.wait_for_line(r"a new run starts \(the last one ended after 300 steps\)")

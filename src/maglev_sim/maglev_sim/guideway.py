@@ -578,6 +578,11 @@ class GuidewayCoupling:
         par[:, k.P_GWRATE] = rate
         par[:, k.P_GWT0] = t
 
+    def clear(self) -> None:
+        """A rigid rail in the kernel's columns (before the initial state is evaluated)."""
+        zero = np.zeros(self.sim.model.n_cp)
+        self._set_columns(zero, zero, 0.0)
+
     def reset(self) -> None:
         """Guideway in static equilibrium under the vehicle's static forces; the vehicle
         lowered rigidly with it (exact for a bench, where every point sees the same rail)."""

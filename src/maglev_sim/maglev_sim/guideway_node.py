@@ -54,7 +54,8 @@ class GuidewayNode(Node):
         if isinstance(self.spans_period, bool) or not isinstance(self.spans_period, int) or self.spans_period < 1:
             raise StartupError(f"parameter 'spans_period' must be an integer >= 1, got {self.spans_period!r}")
         scenario = self._load_scenario()
-        self.beam = Simulation(scenario.model, scenario).guideway.beam
+        self.sim = Simulation(scenario.model, scenario)  # its guideway: the layout and the static start
+        self.beam = self.sim.guideway.beam
         self.frame_id = scenario.model.name
         self.n_points = scenario.model.n_cp
         self.expected = 0  # the next step to integrate
@@ -91,6 +92,11 @@ class GuidewayNode(Node):
         if step == self.expected - 1:  # a re-sent request: the same answer again
             self.deflection_publisher.publish(self.answer)
             return
+        if step == 0 and self.expected > 1:  # a new run (a simulator started again): the rail at rest again
+            self.get_logger().info(f"a new run starts (the last one ended after {self.expected} steps): "
+                                   "guideway back in its static state")
+            self.sim.reset()
+            self.expected = 0
         if step != self.expected or len(message.load) != self.n_points or len(message.position) != self.n_points:
             self._refuse(step, len(message.load))
             return

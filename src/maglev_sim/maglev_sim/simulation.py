@@ -334,6 +334,8 @@ class Simulation:
         self.step = 0
         self.finished = False
         self.events: list[Event] = []
+        if self.guideway is not None:
+            self.guideway.clear()  # the rail of a previous run must not shape the initial state
         self._deriv, self._work = evaluate(self.system, self.y, self.nominal_voltage, 0.0)
         if self.sensors is not None:
             self.sensors.reset()

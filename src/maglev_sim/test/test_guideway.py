@@ -284,3 +284,19 @@ def test_guideway_stepped_apart_equals_the_staggered_run_bit_for_bit() -> None:
     with pytest.raises(ValueError, match="rigid"):
         Simulation(sc.model, scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 0.1})).advance(
             voltages[0], answer)
+
+
+def test_reset_after_a_run_over_the_guideway_is_the_fresh_initial_state() -> None:
+    """The rail's last answer is cleared before the initial state is evaluated (a guideway node
+    serving a second run resets the same way)."""
+    from maglev_sim.simulation import Simulation
+
+    sc = scenario_from({"vehicle": "ls20", "speed_kmh": 100.0, "duration": 0.1,
+                        "guideway": "ls20_girder", "guideway_start": -10.0})
+    used, fresh = Simulation(sc.model, sc), Simulation(sc.model, sc)
+    for _ in range(50):
+        assert not used.advance(used.nominal_voltage * 1.01)
+    used.reset()
+    assert np.array_equal(used.y, fresh.y) and np.array_equal(used._work, fresh._work)
+    assert np.array_equal(used.guideway.beam.q, fresh.guideway.beam.q)
+    assert np.array_equal(used.system.par, fresh.system.par)
