@@ -50,6 +50,7 @@ step is unconditionally stable and its only error is the co-simulation lag.
 
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -110,7 +111,8 @@ def modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, load
     (directions, spans, modes) over ``dt`` with point ``loads`` held at their mid-step
     positions, then write deflection and rate at the end positions into ``w, rate``.
     Modal forces of the step go to ``mf``. Only the spans from ``behind`` spans behind the
-    rearmost point to the foremost one are integrated (the sliding window)."""
+    rearmost point to the foremost one are integrated (the sliding window); returns that
+    window's span range (lo, hi)."""
     p11, p12, p21, p22, g1, g2 = maps
     nd, nj, nm = q.shape
     m = x.shape[0]
@@ -150,6 +152,7 @@ def modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, load
             phi, dphi = _shape(bench, n, s, lengths[j])
             w[k] += q[d, j, n] * phi
             rate[k] += qd[d, j, n] * phi + vel * q[d, j, n] * dphi
+    return lo, hi
 
 
 @_jit
@@ -161,15 +164,11 @@ def _capture(work, par, sign, speed, t, loads, x):
 
 
 @_jit
-def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat,
-              par, ipar, speed, track, magnets_on, gw):
-    """Guideway step over [t, t + period] from the captured loads; the new deflection
-    goes to the kernel's columns and the vehicle's derivative and per-point values are
-    evaluated again with it. Returns the kernel status of the new state."""
-    q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, w, rate = gw
-    modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, period,
-               speed, w, rate)
-    t1 = t + period
+def apply_deflection(t1, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat, par,
+                     ipar, speed, track, magnets_on, w, rate):
+    """The vehicle's side of an exchange: the guideway's answer ``w, rate`` (valid from
+    ``t1``) goes to the kernel's columns and the derivative and per-point values are
+    evaluated again with it. Returns the kernel status of the state."""
     for k in range(m):
         par[k, kernel.P_GW] = w[k]
         par[k, kernel.P_GWRATE] = rate[k]
@@ -179,6 +178,18 @@ def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cma
     for r in range(scratch.shape[0]):
         deriv[r] = scratch[r]
     return kernel._check(work, par, m)
+
+
+@_jit
+def _exchange(t, period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat, gmat, jmat,
+              par, ipar, speed, track, magnets_on, gw):
+    """Guideway step over [t, t + period] from the captured loads (:func:`modal_step`), then
+    :func:`apply_deflection` of its answer: the two halves a guideway node splits."""
+    q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, w, rate = gw
+    modal_step(q, qd, mf, maps, mass, starts, lengths, bench, slot, behind, loads, x, period,
+               speed, w, rate)
+    return apply_deflection(t + period, y, u, deriv, work, scratch, n, m, minv, fpre, kmat, cmat,
+                            gmat, jmat, par, ipar, speed, track, magnets_on, w, rate)
 
 
 @_jit
@@ -342,6 +353,7 @@ class Guideway:
         self.spec = spec
         self.channels = np.asarray(channels, dtype=np.int64)
         self.starts, self.lengths = self._layout(extent)
+        self._start_list = self.starts.tolist()
         dirs = spec.directions
         self._slot = np.array([dirs.index(d) if d in dirs else -1 for d in DIRECTIONS])
         self.point_slot = self._slot[self.channels]
@@ -354,8 +366,10 @@ class Guideway:
                 self.omega[i, j] = spec.omega(d, length)
                 self.mass[i, j] = spec.modal_mass(length)
         self.n_modes = nm
+        self._mid = np.ones(nm) if spec.kind == "bench" else np.sin(0.5 * np.arange(1, nm + 1) * math.pi)
         self._nmode = np.arange(1, nm + 1) * math.pi
         self._zoh_dt = None
+        self.last_window = (0, 0)  # span range [lo, hi) the last step integrated
         self._zoh_maps: tuple[np.ndarray, ...] = ()
         self.q = None
         self.reset()
@@ -418,9 +432,12 @@ class Guideway:
         """Span range [lo, hi) integrated for loads at these positions (sliding window)."""
         if self.spec.kind == "bench":
             return 0, 1
-        x = np.concatenate([np.asarray(p, dtype=np.float64).ravel() for p in position_sets])
-        j = np.clip(np.searchsorted(self.starts, x, side="right") - 1, 0, self.n_spans - 1)
-        return max(0, int(j.min()) - self.spec.window_behind), int(j.max()) + 1
+        lo = min(float(np.min(p)) for p in position_sets)
+        hi = max(float(np.max(p)) for p in position_sets)
+        last = self.n_spans - 1  # span index of x: the last start <= x, clipped to the layout (monotone in x)
+        j_lo = min(max(bisect.bisect_right(self._start_list, lo) - 1, 0), last)
+        j_hi = min(max(bisect.bisect_right(self._start_list, hi) - 1, 0), last)
+        return max(0, j_lo - self.spec.window_behind), j_hi + 1
 
     # ---------------------------------------------------------------- pure pieces
     def modal_forces(self, loads, positions, lo: int, hi: int) -> np.ndarray:
@@ -459,7 +476,7 @@ class Guideway:
         gw = self.compiled(dt)
         gw[10][:] = loads
         gw[11][:] = positions
-        modal_step(*gw[:12], float(dt), float(velocity), gw[12], gw[13])
+        self.last_window = modal_step(*gw[:12], float(dt), float(velocity), gw[12], gw[13])
         self.time += dt
         return gw[12].copy(), gw[13].copy()
 
@@ -474,6 +491,14 @@ class Guideway:
         return (self.q, self.qd, self.modal_force, self._zoh_maps, self.mass, self.starts,
                 self.lengths, self.spec.kind == "bench", self.point_slot,
                 0 if self.spec.kind == "bench" else self.spec.window_behind, *self._buffers)
+
+    def midspan(self, lo: int, hi: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Vertical mid-span deflection and acceleration of spans [lo, hi) in the current
+        state (the acceleration from the modal forces of the last step), with their starts."""
+        q, qd, f = self.q[0, lo:hi], self.qd[0, lo:hi], self.modal_force[0, lo:hi]
+        om = self.omega[0, lo:hi]
+        qdd = f / self.mass[0, lo:hi] - (2.0 * self.spec.damping_ratio) * om * qd - om * om * q
+        return self.starts[lo:hi], q @ self._mid, qdd @ self._mid
 
     def set_static(self, loads, positions) -> None:
         """Put the guideway at rest in static equilibrium under ``loads`` (modal statics)."""
@@ -553,6 +578,11 @@ class GuidewayCoupling:
         par[:, k.P_GWRATE] = rate
         par[:, k.P_GWT0] = t
 
+    def clear(self) -> None:
+        """A rigid rail in the kernel's columns (before the initial state is evaluated)."""
+        zero = np.zeros(self.sim.model.n_cp)
+        self._set_columns(zero, zero, 0.0)
+
     def reset(self) -> None:
         """Guideway in static equilibrium under the vehicle's static forces; the vehicle
         lowered rigidly with it (exact for a bench, where every point sees the same rail)."""
@@ -573,25 +603,43 @@ class GuidewayCoupling:
         sim._deriv, sim._work = _evaluate(sim, sim.y, sim.nominal_voltage, 0.0)
 
     # -------------------------------------------------------------- schemes
-    def advance(self, u: np.ndarray) -> tuple[int, int, int]:
-        """One control period with voltages ``u``; returns the kernel's (status, point, substeps)."""
+    def advance(self, u: np.ndarray, answer: tuple[np.ndarray, np.ndarray] | None = None
+                ) -> tuple[int, int, int]:
+        """One control period with voltages ``u``; returns the kernel's (status, point, substeps).
+
+        ``answer`` (staggered only): the guideway's (w, rate) for this period, computed
+        elsewhere (a guideway node) from :meth:`request`; None steps :attr:`beam` here."""
         if self.scheme == "staggered":
-            return self._staggered(u)
+            return self._staggered(u, answer)
+        if answer is not None:
+            raise ValueError("a guideway answer from outside needs the staggered scheme")
         return self._monolithic(u)
 
-    def _staggered(self, u: np.ndarray) -> tuple[int, int, int]:
+    def request(self) -> tuple[np.ndarray, np.ndarray]:
+        """Loads and positions of the exchange step starting now (the forces of the current
+        state): what the guideway needs for its step. Views of the step buffers."""
+        sim = self.sim
+        gw = self.beam.compiled(sim.control_period)
+        _capture(sim._work, sim.system.par, self.sign, self.speed, sim.time, gw[10], gw[11])
+        return gw[10], gw[11]
+
+    def _staggered(self, u: np.ndarray, answer: tuple[np.ndarray, np.ndarray] | None = None
+                   ) -> tuple[int, int, int]:
         """Vehicle over the period with the guideway's last answer, then the guideway step
-        from the forces at the period's start (the same compiled pieces as the fused loop)."""
+        from the forces at the period's start (:meth:`Guideway.step`, or ``answer``: what a
+        guideway node computed from :meth:`request`), then its answer applied."""
         sim, k = self.sim, self._k
         t, period = sim.time, sim.control_period
-        gw = self.beam.compiled(period)
         args = sim.system.args()
-        _capture(sim._work, sim.system.par, self.sign, self.speed, t, gw[10], gw[11])
+        if answer is None:
+            loads, x = self.request()  # before the vehicle moves: the forces at the period's start
         status, kk, done = k.advance(sim.y, t, u, sim.substeps, sim.h, sim._deriv, sim._work, *args)
         if status != k.STATUS_OK:
             return status, kk, done
-        status, kk = _exchange(t, period, sim.y, u, sim._deriv, sim._work, self._scratch,
-                               *args, gw)
+        w, rate = self.beam.step(loads, x, period, self.speed) if answer is None else answer
+        status, kk = apply_deflection(t + period, sim.y, u, sim._deriv, sim._work, self._scratch,
+                                      *args, np.ascontiguousarray(w, dtype=np.float64),
+                                      np.ascontiguousarray(rate, dtype=np.float64))
         self.beam.time = t + period
         return status, kk, sim.substeps
 
