@@ -18,7 +18,18 @@ countering one cause (``bench/bench_dn_methods.py`` measures them):
   phase-randomised copies of the window (same amplitude spectrum, so the same
   linear autocorrelation, random phases); the DN counts only when it exceeds
   their ``surrogate_quantile`` quantile, else the window reads 0 with status
-  ``not_significant``;
+  ``not_significant``; with ``surrogate_quantile`` 1 the test is a rank
+  test (19 surrogates: p = 0.05), stopped at the first surrogate that reads
+  at least the window's DN (the verdict is then already known);
+- ``periodic`` (with ``surrogate``): the surrogate test is a test of
+  stochastic windows only: a periodic window (its correlation with itself
+  shifted by the whole periods nearest half its length at least
+  ``periodic_min``) is deterministic, a line spectrum whose phase-randomised
+  copies keep its harmonics and so its DN.  It is not tested; its DN is
+  that of its periodic part, the least-squares fit of its period's harmonics
+  below 0.45 times the sampling rate (the fit is itself the band limit:
+  what does not repeat, sensor noise or random vibration, is no harmonic
+  distortion; 10 % noise on a cosine read DN 0.10 after bandlimit alone);
 - ``ensemble`` | ``complete_ensemble`` | ``mask``: emd's noise-assisted or
   masked sifts instead of the plain sift.
 """
@@ -28,12 +39,13 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+from scipy.optimize import minimize_scalar
 from scipy.signal import butter, sosfiltfilt
 
 from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, signal_dn
 
-PARTS = ("plain", "bandlimit", "floor", "surrogate", *(k for k in SIFTS if k != "sift"))
+PARTS = ("plain", "bandlimit", "floor", "surrogate", "periodic", *(k for k in SIFTS if k != "sift"))
 DEFAULT_METHOD = "plain"  #: of a file without ``method:`` (the packaged ones choose bandlimit)
 
 
@@ -49,7 +61,81 @@ def method_problem(method: str) -> str:
         return "plain takes no other part"
     if sum(p in SIFTS for p in parts) > 1:
         return "at most one sift"
+    if "periodic" in parts and "surrogate" not in parts:
+        return "periodic exempts windows from the surrogate test: it needs surrogate"
     return ""
+
+
+def periodicity(x: FloatArray) -> tuple[float, float]:
+    """(correlation, period in samples): how well x repeats after whole periods of its strongest line.
+
+    The period is the Hann-windowed spectrum's peak (parabolic interpolation
+    between bins); the lag is the multiple of it nearest half the window,
+    refined to the best lag within a quarter period.  A periodic signal reads
+    its share of periodic power (1 clean, 0.99 at 20 dB SNR); a random one
+    reads its autocorrelation after many periods, which decays with its
+    bandwidth (a lightly damped mode's narrowband response too).
+    """
+    x = np.asarray(x, dtype=float) - np.mean(x)
+    n = x.size
+    power = np.abs(np.fft.rfft(x * np.hanning(n))) ** 2
+    peak = int(np.argmax(power[1:])) + 1
+    if peak < 2 or peak >= power.size - 1 or not np.any(x):
+        return 0.0, 0.0
+    la, lb, lc = np.log(power[peak - 1:peak + 2] + 1e-300)
+    curvature = la - 2.0 * lb + lc
+    offset = 0.5 * (la - lc) / curvature if curvature < 0.0 else 0.0
+    period = n / (peak + float(np.clip(offset, -0.5, 0.5)))
+    centre = max(1, round(0.5 * n / period)) * period
+    best = 0.0
+    for lag in range(max(1, int(centre - 0.25 * period)), min(n - 2, int(centre + 0.25 * period)) + 1):
+        a, b = x[:-lag], x[lag:]
+        denom = np.sqrt(np.dot(a, a) * np.dot(b, b))
+        if denom > 0.0:
+            best = max(best, float(np.dot(a, b) / denom))
+    return best, period
+
+
+#: chi-square (2 degrees of freedom) 0.999 quantile: a harmonic of noise alone is this strong once in 1000
+HARMONIC_DETECTION = 13.8
+
+
+def periodic_part(x: FloatArray, period: float, top: float) -> FloatArray:
+    """Least-squares fit to x of the detected harmonics of ``period`` (samples) up to ``top`` (cycles/sample).
+
+    The fundamental is refined (within half a spectral bin) to the one whose
+    harmonics hold the most of x's energy: an error of a fraction of a bin
+    would drift the harmonics' phases across the window.  A harmonic above
+    the fundamental is kept only where it is detected: its fitted power
+    above ``HARMONIC_DETECTION`` times the power noise of the residual's
+    variance alone would give it (the DN weighs a harmonic by its order, so
+    noise fitted at high orders would read as distortion).
+    """
+    x = np.asarray(x, dtype=float) - np.mean(x)
+    n = x.size
+    t = np.arange(n, dtype=float)
+
+    def fit(f0: float) -> tuple[FloatArray, FloatArray]:
+        k = np.arange(1, max(1, int(top / f0)) + 1)
+        phase = 2.0 * np.pi * f0 * np.outer(t, k)
+        basis = np.hstack([np.cos(phase), np.sin(phase)])
+        return basis, np.linalg.lstsq(basis, x, rcond=None)[0]
+
+    def energy(f0: float) -> float:
+        basis, coef = fit(f0)
+        fitted = basis @ coef
+        return -float(np.dot(fitted, fitted))
+
+    f0 = 1.0 / period
+    best = minimize_scalar(energy, method="bounded", bounds=(f0 - 0.5 / n, f0 + 0.5 / n),
+                           options={"xatol": 1e-4 / n})
+    basis, coef = fit(float(best.x))
+    residual = x - basis @ coef
+    orders = coef.size // 2
+    power = coef[:orders] ** 2 + coef[orders:] ** 2
+    keep = power > HARMONIC_DETECTION * 2.0 * float(np.var(residual)) / n
+    keep[0] = True
+    return basis @ (coef * np.concatenate([keep, keep]))
 
 
 def phase_randomised(x: FloatArray, rng: np.random.Generator) -> FloatArray:
@@ -84,9 +170,17 @@ class DnMethod:
     def __call__(self, x: FloatArray, fs: float, params: DnParams, band_hz: float = 0.0) -> DnResult:
         """DN of window x at fs; ``band_hz`` is the channel's band (0: none)."""
         own = self.params(params)
+        raw = x
         if "bandlimit" in self.parts and 0.0 < band_hz < 0.45 * fs:
             x = sosfiltfilt(butter(params.band_order, band_hz, fs=fs, output="sos"), x - np.mean(x),
                             padtype="even")
+        if "periodic" in self.parts:
+            correlation, period = periodicity(x)
+            if correlation >= params.periodic_min:
+                result = signal_dn(periodic_part(raw, period, 0.45), fs, own, self.sift_kind)
+                return dataclasses.replace(result, reason=_join(
+                    result.reason, f"periodic (correlation {correlation:.3f} after whole periods of "
+                                   f"{period / fs:.3g} s): DN of its harmonics, no surrogate test"))
         result = signal_dn(x, fs, own, self.sift_kind)
         if "surrogate" not in self.parts or not result.valid or result.value <= params.surrogate_gate:
             return result
@@ -101,10 +195,13 @@ class DnMethod:
         """
         rng = np.random.default_rng(x.size)
         values = []
+        rank = params.surrogate_quantile >= 1.0
         for _ in range(max(int(params.surrogates), 1)):
             r = signal_dn(phase_randomised(x, rng), fs, own, self.sift_kind)
             if r.valid:
                 values.append(r.value)
+                if rank and r.value >= result.value:
+                    break  # the window's DN is not above every surrogate: not significant
         if not values:
             return result
         level = float(np.quantile(values, params.surrogate_quantile))

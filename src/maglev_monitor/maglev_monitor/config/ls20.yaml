@@ -21,11 +21,13 @@ source_rate_hz: 1000.0
 window_s: 8.0     # holds several periods of the ~1 Hz carbody modes
 hop_s: 1.0
 # DN method (maglev_monitor.methods): plain | parts joined by '+' from
-# bandlimit, floor, surrogate and one of ensemble | complete_ensemble | mask;
-# bandlimit low-passes each channel to its band_hz before sifting (white sensor
-# noise above the band mixes into the modes); bandlimit+surrogate also tests
-# each DN against a linear null hypothesis (README: DN methods).
-method: bandlimit
+# bandlimit, floor, surrogate, periodic and one of ensemble | complete_ensemble
+# | mask; bandlimit low-passes each channel to its band_hz before sifting (white
+# sensor noise above the band mixes into the modes); surrogate tests a DN above
+# surrogate_gate against phase-randomised copies of the window (a linear
+# random signal reads as large a DN); periodic spares a periodic window that
+# test (its copies keep its harmonics: README: DN methods).
+method: bandlimit+surrogate+periodic
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
@@ -38,6 +40,10 @@ dn:
   min_samples: 64
   min_extrema: 8
   max_imfs: 8
+  surrogates: 19           # rank test at p = 0.05: significant only above all 19 surrogates
+  surrogate_quantile: 1.0
+  surrogate_gate: 0.1      # the warning threshold: a lower DN raises no alarm and is not tested
+  periodic_min: 0.9        # windows repeating after whole periods with this correlation keep their DN
 
 alarm:
   warning: 0.1      # NORMAL <= 0.1 < WARNING
