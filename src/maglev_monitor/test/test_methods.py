@@ -26,7 +26,8 @@ from maglev_monitor.dn import (
     describe_result,
     signal_dn,
 )
-from maglev_monitor.methods import DnMethod, method_problem
+from maglev_monitor import methods
+from maglev_monitor.methods import DnMethod, method_problem, periodic_part, periodicity
 from maglev_monitor.rolling import Monitor
 
 FS = 200.0
@@ -49,6 +50,7 @@ def snr(db: float) -> float:
     ("plain", ""), ("bandlimit+surrogate", ""), ("mask+bandlimit", ""),
     ("fancy", "unknown part(s) fancy"), ("plain+floor", "plain takes no other part"),
     ("mask+ensemble", "at most one sift"), ("floor+floor", "a part is named twice"),
+    ("bandlimit+surrogate+periodic", ""), ("bandlimit+periodic", "periodic exempts windows from the surrogate"),
 ])
 def test_method_names(method: str, problem: str) -> None:
     assert method_problem(method).startswith(problem) if problem else method_problem(method) == ""
@@ -114,3 +116,62 @@ def test_method_parts_switch_their_settings() -> None:
     params = DnParams(band_factor=4.0, amplitude_floor=0.2)
     assert DnMethod("plain").params(params) == dataclasses.replace(params, band_factor=0.0, amplitude_floor=0.0)
     assert DnMethod("bandlimit+floor").params(params) == params
+
+
+def lightly_damped_mode(seed: int = 3, r: float = 0.97) -> np.ndarray:
+    """Gaussian noise through a second-order filter resonant at F0: a linear mode's narrowband random response."""
+    theta = 2.0 * np.pi * F0 / FS
+    return lfilter([1.0], [1.0, -2.0 * r * np.cos(theta), r * r], np.random.default_rng(seed).normal(size=T.size))
+
+
+def packaged() -> tuple[DnMethod, DnParams]:
+    config = load_config("hs77")
+    return DnMethod(config.method), config.dn
+
+
+def test_periodicity_tells_a_line_spectrum_from_a_narrowband_random_response() -> None:
+    oracle = np.cos(W * T + 0.2 * np.sin(2.0 * W * T))
+    correlation, period = periodicity(oracle)
+    assert correlation > 0.998 and period == pytest.approx(FS / F0, rel=1e-3)
+    assert periodicity(noisy(oracle, snr(20.0)))[0] == pytest.approx(1.0 / (1.0 + snr(20.0) ** 2), abs=0.005)
+    narrow = [periodicity(lightly_damped_mode(seed, 0.99))[0] for seed in range(5)]  # Q near 50
+    assert max(narrow) < 0.9, narrow
+
+
+def test_periodic_part_is_the_harmonics_without_the_noise() -> None:
+    oracle = np.cos(W * T + 0.2 * np.sin(2.0 * W * T))
+    x = noisy(oracle, snr(20.0))
+    fitted = periodic_part(x, periodicity(x)[1], 0.45)
+    assert np.std(fitted - oracle) < 0.1 * np.std(x - oracle)  # the noise is 20 dB down in the fit
+
+
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
+def test_packaged_method_keeps_the_harmonic_oracles(e: float) -> None:
+    """Periodic windows keep their DN (a surrogate of a line spectrum has its harmonics: never significant)."""
+    method, params = packaged()
+    x = np.cos(W * T + e * np.sin(2.0 * W * T))
+    clean, noisy30 = method(x, FS, params, BAND), method(noisy(x, snr(30.0)), FS, params, BAND)
+    assert clean.value == pytest.approx(np.sqrt(2.0) * e, rel=0.03)  # measured -0.1 %
+    assert noisy30.value == pytest.approx(np.sqrt(2.0) * e, rel=0.1)  # measured -2.4 % at most
+    assert "periodic" in clean.reason and "periodic" in noisy30.reason
+
+
+@pytest.mark.parametrize("db", [40.0, 30.0, 26.0, 20.0])
+def test_packaged_method_reads_a_noisy_cosine_near_zero(db: float) -> None:
+    method, params = packaged()
+    x = noisy(np.cos(W * T), snr(db))
+    assert DnMethod("bandlimit")(x, FS, params, BAND).value > 0.09 or db > 20.0  # bandlimit alone: 0.10 at 20 dB
+    assert method(x, FS, params, BAND).value < 0.05  # measured 0.0005
+
+
+def test_packaged_method_finds_a_narrowband_random_response_not_significant(monkeypatch) -> None:
+    """The rank test stops at the first surrogate reading the window's DN: a random window costs few DNs."""
+    method, params = packaged()
+    calls = []
+    dn = methods.signal_dn
+    monkeypatch.setattr(methods, "signal_dn", lambda *a: calls.append(1) or dn(*a))
+    x = lightly_damped_mode()
+    result = method(x, FS, params, BAND)
+    assert result.status == NOT_SIGNIFICANT and result.raw > 0.1, result
+    assert params.surrogates == 19 and params.surrogate_quantile == 1.0
+    assert 2 <= len(calls) < 1 + params.surrogates, len(calls)
