@@ -18,9 +18,16 @@ Cases:
   1 s hop, an 80 m / 1 mm harmonic in both directions so that no channel is
   quiet) with the plain and the packaged method, against half a hop.
 
-Prints a table and writes bench/results/dn_methods.json.  Takes minutes
-(the surrogate methods analyse 10 copies of every window);
-``--realtime`` measures only the real-time figures and updates them in the file.
+- false alarms across speeds: plain, bandlimit and the packaged method on
+  hs77 German low at 100, 200, 300 km/h and German high at 100, 200,
+  250 km/h (it loses levitation in-process from 450 and 300 km/h), ls20 on
+  both at 40, 80, 120 km/h, and the linearised twins of hs77 (low, 300) and
+  ls20 (low, 80), each with 0, 1 and 5 % white noise.
+
+Prints a table and writes bench/results/dn_methods.json.  Takes long (the
+surrogate methods analyse up to 20 copies of a window); ``--realtime`` or
+``--false-alarms`` measures only that section and updates it in the file;
+``--methods a,b`` recomputes only those methods' rows.
 """
 
 from __future__ import annotations
@@ -45,12 +52,21 @@ from maglev_monitor.dn import DnParams  # noqa: E402
 from maglev_monitor.methods import DnMethod  # noqa: E402
 from maglev_monitor.rolling import Monitor  # noqa: E402
 
-METHODS = ("plain", "bandlimit", "floor", "surrogate", "bandlimit+surrogate", "ensemble", "mask")
+METHODS = ("plain", "bandlimit", "floor", "surrogate", "bandlimit+surrogate", "bandlimit+surrogate+periodic",
+           "ensemble", "mask")
 FS, F0 = 200.0, 5.13
 T = np.arange(0.0, 8.0, 1.0 / FS)
 W = 2.0 * np.pi * F0
 BAND = 4.5 * F0
 PARAMS = DnParams(amplitude_floor=0.2, surrogates=9)
+#: the rank test of the packaged method: 19 surrogates (p = 0.05), DNs below the warning threshold untested
+RANK = {"surrogates": 19, "surrogate_quantile": 1.0, "surrogate_gate": 0.1}
+#: false alarms across speeds: (vehicle, spectrum, speeds, directions); hs77 loses levitation in-process on
+#: German low from 450 km/h and on German high from 300 km/h, so it runs below those
+SPEEDS = (("hs77", "low", (100.0, 200.0, 300.0), ("vertical",)), ("hs77", "high", (100.0, 200.0, 250.0), ("vertical",)),
+          ("ls20", "low", (40.0, 80.0, 120.0), ("vertical", "lateral")),
+          ("ls20", "high", (40.0, 80.0, 120.0), ("vertical", "lateral")))
+NOISES = (0.0, 0.01, 0.05)  #: white sensor noise, fraction of each channel's RMS
 RUNS = {"ls20 low 80 km/h": ("ls20", 80.0, ("vertical", "lateral")),
         "hs77 low 300 km/h": ("hs77", 300.0, ("vertical",))}
 
@@ -79,23 +95,64 @@ def synthetic_cases() -> dict[str, tuple[np.ndarray, float]]:
     return cases
 
 
-def vehicle_series(vehicle: str, speed: float, directions: tuple[str, ...]) -> dict[str, np.ndarray]:
+def method_params(method: str) -> DnParams:
+    """The bench's settings, with the packaged rank test for the periodic method."""
+    return dataclasses.replace(PARAMS, **RANK) if "periodic" in method else PARAMS
+
+
+def vehicle_series(vehicle: str, speed: float, directions: tuple[str, ...], level: str = "low",
+                   model: str = "nonlinear") -> dict[str, np.ndarray]:
     from maglev_monitor.sweep import channel_series
     from maglev_sim.runner import run
     from maglev_sim.scenario import parse_scenario
 
-    track = [{"type": "german_spectrum", "level": "low", "direction": d, "seed": 1 + i,
+    track = [{"type": "german_spectrum", "level": level, "direction": d, "seed": 1 + i,
               "rails": "identical"} for i, d in enumerate(directions)]
-    scenario = parse_scenario({"vehicle": vehicle, "speed_kmh": speed, "duration": 12.0,
+    scenario = parse_scenario({"vehicle": vehicle, "speed_kmh": speed, "duration": 12.0, "model": model,
                                "track": {"components": track}, "output": {"plots": False}}, "bench")
-    return channel_series(load_config(vehicle), run(scenario))
+    result = run(scenario)
+    if result.events:
+        raise RuntimeError(f"{vehicle} {level} {speed} km/h: {result.events[0]}")
+    return channel_series(load_config(vehicle), result)
+
+
+def false_alarms(methods: tuple[str, ...] = ("plain", "bandlimit", "bandlimit+surrogate+periodic")
+                 ) -> dict[str, object]:
+    """Windows and largest CDN per method on the German spectra at three speeds and the linearised twin.
+
+    Packaged channels and settings (4 s hop, two 8 s windows per 12 s run), white noise of NOISES.
+    """
+    cases = [(v, lvl, s, d, "nonlinear") for v, lvl, speeds, d in SPEEDS for s in speeds]
+    cases += [("hs77", "low", 300.0, ("vertical",), "linearised"), ("ls20", "low", 80.0, ("vertical", "lateral"),
+                                                                       "linearised")]
+    out: dict[str, object] = {}
+    for vehicle, level, speed, directions, model in cases:
+        name = f"{vehicle} {'twin, ' if model == 'linearised' else ''}German {level} {speed:g} km/h"
+        series = vehicle_series(vehicle, speed, directions, level, model)
+        row: dict[str, object] = {}
+        for method in methods:
+            config = dataclasses.replace(load_config(vehicle), hop_s=4.0, method=method)
+            for noise in NOISES:
+                rng = np.random.default_rng(11)
+                noisy_series = {k: v + rng.normal(0.0, noise * np.std(v), v.size) for k, v in series.items()}
+                updates = Monitor(config).push(noisy_series)
+                cdns = [u.cdn.value for u in updates if u.cdn.valid]
+                row[f"{method}, noise {noise:g}"] = {
+                    "windows": len(updates), "max_cdn": max(cdns, default=float("nan")),
+                    "warning_windows": sum(c > config.alarm.warning for c in cdns),
+                    "ms_per_update": 1e3 * float(np.mean([u.compute_s for u in updates]))}
+        out[name] = row
+        print(name, "  ".join(f"{k}: {v['max_cdn']:.3f} ({v['warning_windows']}/{v['windows']})"
+                              for k, v in row.items()), flush=True)
+    return out
 
 
 def vehicle_row(method: str, vehicle: str, series: dict[str, np.ndarray]) -> dict[str, float]:
     config = load_config(vehicle)
     channels = tuple(dataclasses.replace(c, band_hz=min(40.0, 0.3 * c.rate_hz)) for c in config.channels)
+    extra = RANK if "periodic" in method else {"surrogates": PARAMS.surrogates}
     config = dataclasses.replace(config, channels=channels, method=method, hop_s=2.0, dn=dataclasses.replace(
-        config.dn, amplitude_floor=PARAMS.amplitude_floor, surrogates=PARAMS.surrogates))
+        config.dn, amplitude_floor=PARAMS.amplitude_floor, **extra))
     updates = Monitor(config).push(series)
     cdns = [u.cdn.value for u in updates if u.cdn.valid]
     return {"windows": len(updates), "max_cdn": max(cdns, default=float("nan")),
@@ -121,6 +178,12 @@ def realtime(hops: int = 8) -> dict[str, object]:
         updates = Monitor(dataclasses.replace(config, method=method)).push(series)
         out[method] = {"wall_ms_median": 1e3 * float(np.median([u.compute_s for u in updates])),
                        "wall_ms_max": 1e3 * float(np.max([u.compute_s for u in updates]))}
+    random = vehicle_series("hs77", 300.0, ("vertical",))
+    for method in ("plain", config.method):
+        updates = Monitor(dataclasses.replace(config, method=method)).push(random)
+        out[f"{method}, German low 300 km/h"] = {
+            "wall_ms_median": 1e3 * float(np.median([u.compute_s for u in updates])),
+            "wall_ms_max": 1e3 * float(np.max([u.compute_s for u in updates]))}
     out["plain_loop_ms_after"] = plain_loop_ms()
     print(json.dumps(out, indent=1))
     return out
@@ -128,22 +191,32 @@ def realtime(hops: int = 8) -> dict[str, object]:
 
 def main() -> int:
     path = Path(__file__).resolve().parent / "results" / "dn_methods.json"
-    if "--realtime" in sys.argv[1:]:
+    args = sys.argv[1:]
+    if args and args[0] in ("--realtime", "--false-alarms"):
         data = json.loads(path.read_text()) if path.exists() else {"benchmark": "dn_methods"}
-        data["realtime"] = realtime()
+        if args[0] == "--realtime":
+            data["realtime"] = realtime()
+        else:
+            data["false_alarms"] = false_alarms()
         path.write_text(json.dumps(data, indent=2, default=float) + "\n")
         return 0
+    only = args[args.index("--methods") + 1].split(",") if "--methods" in args else list(METHODS)
     floor_before = plain_loop_ms()
     cases = synthetic_cases()
     series = {name: vehicle_series(*spec) for name, spec in RUNS.items()}
+    old = json.loads(path.read_text()).get("methods", {}) if path.exists() else {}
     rows = {}
     for method in METHODS:
+        if method not in only:
+            if method in old:
+                rows[method] = old[method]
+            continue
         m = DnMethod(method)
         row: dict[str, object] = {"cases": {}, "vehicles": {}}
         times = []
         for name, (x, truth) in cases.items():
             t0 = time.perf_counter()
-            value = m(x, FS, PARAMS, BAND).value
+            value = m(x, FS, method_params(method), BAND).value
             times.append(time.perf_counter() - t0)
             row["cases"][name] = {"dn": value, "rel_error": (value / truth - 1.0) if truth else None}
         row["ms_per_window"] = 1e3 * float(np.median(times))
@@ -158,7 +231,8 @@ def main() -> int:
     print(f"plain loop of 10^6 iterations: {floor_before:.1f} ms before, {floor_after:.1f} ms after")
     out = {"benchmark": "dn_methods", "python": platform.python_version(), "machine": platform.machine(),
            "cpus": os.cpu_count(), "plain_loop_ms": [floor_before, floor_after], "band_hz": BAND,
-           "params": dataclasses.asdict(PARAMS), "methods": rows, "realtime": realtime()}
+           "params": dataclasses.asdict(PARAMS), "rank_test": RANK, "methods": rows, "realtime": realtime(),
+           "false_alarms": false_alarms()}
     path.write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(f"wrote {path}")
     return 0

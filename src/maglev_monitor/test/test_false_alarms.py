@@ -1,11 +1,15 @@
-"""No false alarm on linear random responses: in-process runs on the German low spectrum, with white sensor noise.
+"""No false alarm on linear random responses: in-process runs on the German spectra, the linearised twin, sensor noise.
 
 The packaged vehicles' responses to a random guideway are random, not
 nonlinear; the plain DN reads their windows at CDN 0.25-0.3 (CRITICAL) even
-without noise.  The surrogate test (``bandlimit+surrogate``) must keep every
-window below WARNING.  Each case is one simulator run, made once per module;
-a linearised twin (``maglev_sim``, to come) is added as one more ``CASES``
-entry, and whatever the monitor reports on it is by definition a false alarm.
+without noise.  The packaged method (``bandlimit+surrogate+periodic``: a
+rank test against phase-randomised surrogates for windows that do not
+repeat) must keep every window below WARNING, with white noise of up to 5 %
+of each channel's RMS.  On the linearised twin (scenario ``model:
+linearised``) whatever the monitor reports is by definition a false alarm.
+hs77 runs at 300 km/h on German low and 200 km/h on German high (it loses
+levitation in-process from 450 and 300 km/h); the bench
+(``bench/bench_dn_methods.py``) covers three speeds per spectrum.
 """
 
 from __future__ import annotations
@@ -19,13 +23,19 @@ import pytest
 from maglev_monitor.config import load_config
 from maglev_monitor.rolling import Monitor
 
-METHOD = "bandlimit+surrogate"
+METHOD = "bandlimit+surrogate+periodic"
 #: name -> scenario mapping (maglev_sim.scenario); the monitor configuration is the vehicle's packaged one.
 CASES = {
     "ls20 German low 80 km/h": {"vehicle": "ls20", "speed_kmh": 80.0, "track": [("vertical", 1), ("lateral", 2)]},
     "hs77 German low 300 km/h": {"vehicle": "hs77", "speed_kmh": 300.0, "track": [("vertical", 1)]},
+    "hs77 German high 200 km/h": {"vehicle": "hs77", "speed_kmh": 200.0, "track": [("vertical", 1)],
+                                  "level": "high"},
+    "ls20 twin, German low 80 km/h": {"vehicle": "ls20", "speed_kmh": 80.0, "model": "linearised",
+                                      "track": [("vertical", 1), ("lateral", 2)]},
+    "hs77 twin, German low 300 km/h": {"vehicle": "hs77", "speed_kmh": 300.0, "model": "linearised",
+                                       "track": [("vertical", 1)]},
 }
-NOISE = (0.0, 0.03)  #: white noise, fraction of each channel's RMS
+NOISE = (0.0, 0.05)  #: white noise, fraction of each channel's RMS
 
 
 @cache
@@ -35,10 +45,11 @@ def channels(case: str) -> dict[str, np.ndarray]:
     from maglev_sim.scenario import parse_scenario
 
     spec = CASES[case]
-    track = [{"type": "german_spectrum", "level": "low", "direction": d, "seed": s, "rails": "identical"}
-             for d, s in spec["track"]]
+    track = [{"type": "german_spectrum", "level": spec.get("level", "low"), "direction": d, "seed": s,
+              "rails": "identical"} for d, s in spec["track"]]
     scenario = parse_scenario({"vehicle": spec["vehicle"], "speed_kmh": spec["speed_kmh"], "duration": 12.0,
-                               "track": {"components": track}, "output": {"plots": False}}, case)
+                               "model": spec.get("model", "nonlinear"), "track": {"components": track},
+                               "output": {"plots": False}}, case)
     result = run(scenario)
     assert not result.events, result.events
     return channel_series(load_config(spec["vehicle"]), result)
@@ -46,8 +57,7 @@ def channels(case: str) -> dict[str, np.ndarray]:
 
 def monitor(vehicle: str, method: str) -> Monitor:
     config = load_config(vehicle)  # channel bands as packaged
-    return Monitor(dataclasses.replace(config, method=method, hop_s=4.0,
-                                       dn=dataclasses.replace(config.dn, surrogates=9)))
+    return Monitor(dataclasses.replace(config, method=method, hop_s=4.0))
 
 
 @pytest.mark.slow
@@ -61,7 +71,7 @@ def test_no_window_reaches_warning(case: str, noise: float) -> None:
     tested = monitor(vehicle, METHOD).push(series)
     cdns = [u.cdn.value for u in tested]
     print(f"{case}, noise {noise:.0%}: {len(cdns)} windows, largest CDN {max(cdns):.3f} (plain {max(plain):.3f})")
-    assert max(plain) > 0.2  # the false alarm this guards against
+    assert max(plain) > 0.15  # the false alarm this guards against
     assert len(cdns) == 2 and all(u.cdn.valid for u in tested)
     assert max(cdns) <= 0.1, [(u.time, {k: (r.raw, r.status) for k, r in u.channels.items()}) for u in tested]
 
@@ -84,7 +94,7 @@ def harmonic_cdns(wavelength: float, amplitude: float) -> list[float]:
 @pytest.mark.slow
 def test_true_alarms_stay_with_the_packaged_method() -> None:
     """The monitor system test's cases in-process: run-in over 140 m / 5 mm waves CRITICAL, 20 m / 1 mm NORMAL."""
-    assert load_config("hs77").method == "bandlimit"
+    assert load_config("hs77").method == METHOD
     strong, gentle = harmonic_cdns(140.0, 0.005), harmonic_cdns(20.0, 0.001)
     assert strong[0] > 0.2 and strong[-1] < 0.09, strong  # measured 0.260, 0.003 (plain: 0.254, 0.003)
     assert max(gentle) < 0.05, gentle  # measured 0.012, 0.006

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from scipy.signal import lfilter
 
+from maglev_monitor import methods
 from maglev_monitor.config import ConfigError, load_config, parse_config
 from maglev_monitor.dn import (
     BELOW_FLOOR,
@@ -26,7 +27,6 @@ from maglev_monitor.dn import (
     describe_result,
     signal_dn,
 )
-from maglev_monitor import methods
 from maglev_monitor.methods import DnMethod, method_problem, periodic_part, periodicity
 from maglev_monitor.rolling import Monitor
 
