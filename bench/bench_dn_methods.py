@@ -27,7 +27,8 @@ Cases:
 Prints a table and writes bench/results/dn_methods.json.  Takes long (the
 surrogate methods analyse up to 20 copies of a window); ``--realtime`` or
 ``--false-alarms`` measures only that section and updates it in the file;
-``--methods a,b`` recomputes only those methods' rows.
+``--methods a,b`` recomputes only those methods' rows (the other sections
+are kept from the file).
 """
 
 from __future__ import annotations
@@ -204,7 +205,8 @@ def main() -> int:
     floor_before = plain_loop_ms()
     cases = synthetic_cases()
     series = {name: vehicle_series(*spec) for name, spec in RUNS.items()}
-    old = json.loads(path.read_text()).get("methods", {}) if path.exists() else {}
+    previous = json.loads(path.read_text()) if path.exists() else {}
+    old = previous.get("methods", {})
     rows = {}
     for method in METHODS:
         if method not in only:
@@ -231,8 +233,10 @@ def main() -> int:
     print(f"plain loop of 10^6 iterations: {floor_before:.1f} ms before, {floor_after:.1f} ms after")
     out = {"benchmark": "dn_methods", "python": platform.python_version(), "machine": platform.machine(),
            "cpus": os.cpu_count(), "plain_loop_ms": [floor_before, floor_after], "band_hz": BAND,
-           "params": dataclasses.asdict(PARAMS), "rank_test": RANK, "methods": rows, "realtime": realtime(),
-           "false_alarms": false_alarms()}
+           "params": dataclasses.asdict(PARAMS), "rank_test": RANK, "methods": rows}
+    partial = len(only) < len(METHODS)  # the other sections are carried over
+    out["realtime"] = previous.get("realtime") if partial else realtime()
+    out["false_alarms"] = previous.get("false_alarms") if partial else false_alarms()
     path.write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(f"wrote {path}")
     return 0

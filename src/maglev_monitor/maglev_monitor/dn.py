@@ -59,7 +59,7 @@ class DnParams:
     surrogates: int = 19  #: method surrogate: phase-randomised surrogates per window
     surrogate_quantile: float = 0.95  #: a DN above this quantile of the surrogates' is significant
     surrogate_gate: float = 0.05  #: DNs at or below this are not tested (no alarm possible; saves the cost)
-    periodic_min: float = 0.9  #: method periodic: windows this periodic keep their DN without a surrogate test
+    periodic_min: float = 0.95  #: method periodic: windows this periodic keep their DN without a surrogate test
 
 
 @dataclass(frozen=True)

@@ -43,7 +43,7 @@ dn:
   surrogates: 19           # rank test at p = 0.05: significant only above all 19 surrogates
   surrogate_quantile: 1.0
   surrogate_gate: 0.1      # the warning threshold: a lower DN raises no alarm and is not tested
-  periodic_min: 0.9        # windows repeating after whole periods with this correlation keep their DN
+  periodic_min: 0.95       # windows repeating after whole periods with this correlation keep their DN
 
 alarm:
   warning: 0.1      # NORMAL <= 0.1 < WARNING
