@@ -19,9 +19,9 @@ Cases:
   quiet) with the plain and the packaged method, against half a hop.
 
 - false alarms across speeds: plain, bandlimit and the packaged method on
-  hs77 German low at 100, 200, 300 km/h and German high at 100, 200,
-  250 km/h (it loses levitation in-process from 450 and 300 km/h), ls20 on
-  both at 40, 80, 120 km/h, and the linearised twins of hs77 (low, 300) and
+  hs77 German low at 100, 200, 300 km/h and German high at 100, 150,
+  200 km/h (it loses levitation in-process on German high at 250 km/h with
+  this seed), ls20 on German low at 40, 80, 120 km/h, and the linearised twins of hs77 (low, 300) and
   ls20 (low, 80), each with 0, 1 and 5 % white noise.
 
 Prints a table and writes bench/results/dn_methods.json.  Takes long (the
@@ -63,10 +63,9 @@ PARAMS = DnParams(amplitude_floor=0.2, surrogates=9)
 #: the rank test of the packaged method: 19 surrogates (p = 0.05), DNs below the warning threshold untested
 RANK = {"surrogates": 19, "surrogate_quantile": 1.0, "surrogate_gate": 0.1}
 #: false alarms across speeds: (vehicle, spectrum, speeds, directions); hs77 loses levitation in-process on
-#: German low from 450 km/h and on German high from 300 km/h, so it runs below those
-SPEEDS = (("hs77", "low", (100.0, 200.0, 300.0), ("vertical",)), ("hs77", "high", (100.0, 200.0, 250.0), ("vertical",)),
-          ("ls20", "low", (40.0, 80.0, 120.0), ("vertical", "lateral")),
-          ("ls20", "high", (40.0, 80.0, 120.0), ("vertical", "lateral")))
+#: German low from 450 km/h and on German high at 250 km/h (seed 1), so it runs below those
+SPEEDS = (("hs77", "low", (100.0, 200.0, 300.0), ("vertical",)), ("hs77", "high", (100.0, 150.0, 200.0), ("vertical",)),
+          ("ls20", "low", (40.0, 80.0, 120.0), ("vertical", "lateral")))
 NOISES = (0.0, 0.01, 0.05)  #: white sensor noise, fraction of each channel's RMS
 RUNS = {"ls20 low 80 km/h": ("ls20", 80.0, ("vertical", "lateral")),
         "hs77 low 300 km/h": ("hs77", 300.0, ("vertical",))}
@@ -129,7 +128,12 @@ def false_alarms(methods: tuple[str, ...] = ("plain", "bandlimit", "bandlimit+su
     out: dict[str, object] = {}
     for vehicle, level, speed, directions, model in cases:
         name = f"{vehicle} {'twin, ' if model == 'linearised' else ''}German {level} {speed:g} km/h"
-        series = vehicle_series(vehicle, speed, directions, level, model)
+        try:
+            series = vehicle_series(vehicle, speed, directions, level, model)
+        except RuntimeError as error:  # levitation lost: no monitor figures
+            out[name] = {"event": str(error)}
+            print(error, flush=True)
+            continue
         row: dict[str, object] = {}
         for method in methods:
             config = dataclasses.replace(load_config(vehicle), hop_s=4.0, method=method)
@@ -237,6 +241,8 @@ def main() -> int:
     partial = len(only) < len(METHODS)  # the other sections are carried over
     out["realtime"] = previous.get("realtime") if partial else realtime()
     out["false_alarms"] = previous.get("false_alarms") if partial else false_alarms()
+    if partial and path.exists():  # a section measured meanwhile by another run is kept
+        out["false_alarms"] = json.loads(path.read_text()).get("false_alarms", out["false_alarms"])
     path.write_text(json.dumps(out, indent=2, default=float) + "\n")
     print(f"wrote {path}")
     return 0

@@ -48,8 +48,9 @@ def scenario(folder: Path) -> Path:
 def record_run(start, folder: Path) -> Path:
     """Monitor, recorder, simulator, then the PID containers once everyone listens; the bag when all hops are in."""
     bag = folder / "bag"
+    # the run-in alarm is a linear transient (the linearised twin reads the same): band-limited DN, see test_monitor
     monitor = start("ros2", "run", "maglev_monitor", "monitor", "--ros-args", "-p", f"window:={WINDOW}",
-                    "-p", f"hop:={HOP}")
+                    "-p", f"hop:={HOP}", "-p", "method:=bandlimit")
     monitor.wait_for_line("monitor ready")
     recorder = start("ros2", "bag", "record", "-a", "-o", str(bag))
     recorder.wait_for_line("Recording to")
@@ -94,7 +95,7 @@ def test_offline_timeline_of_a_recorded_network_equals_the_live_cdn_status(start
 
     out = tmp_path / "out"
     code, output = run_to_end("ros2", "run", "maglev_monitor", "analyze", str(bag), "-o", str(out),
-                              "--window", str(WINDOW), "--hop", str(HOP), timeout=60)
+                              "--window", str(WINDOW), "--hop", str(HOP), "--method", "bandlimit", timeout=60)
     assert code == 0, output
     assert "live monitor matched" in output, output
 

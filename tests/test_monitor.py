@@ -54,8 +54,13 @@ def harmonic_scenario(folder: Path, wavelength: float, amplitude: float) -> Path
     return path
 
 
+#: The run-in alarm these tests exercise the alarm path with is a linear transient (the linearised twin reads
+#: the same CDN), which the packaged method rightly does not raise; the band-limited DN still does.
+METHOD = "bandlimit"
+
+
 def monitor_command(*params: str) -> list[str]:
-    args = ["-p", f"window:={WINDOW}", "-p", f"hop:={HOP}"]
+    args = ["-p", f"window:={WINDOW}", "-p", f"hop:={HOP}", "-p", f"method:={METHOD}"]
     for param in params:
         args += ["-p", param]
     return ["ros2", "run", "maglev_monitor", "monitor", "--ros-args", *args]

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import json
 import math
 import os
@@ -56,6 +57,7 @@ from .comfort import COMFORT_BANDS, WD, WK, ComfortValues, record_comfort, runni
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
 from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
+from .methods import method_problem
 from .rolling import CDN_SOURCE
 from .sources import ACCELERATIONS as ACCELERATION_TOPIC
 from .sources import Layout, SourceError, bind_accelerations, channels_of, read_accelerations
@@ -140,8 +142,9 @@ class Analysis:
 class BagAnalyzer:
     """Feeds deserialized messages, in bag order, to the stream monitor as the monitor node does."""
 
-    def __init__(self, bag: Path, config_name: str | None, window: float | None, hop: float | None) -> None:
-        self.bag, self.window, self.hop = bag, window, hop
+    def __init__(self, bag: Path, config_name: str | None, window: float | None, hop: float | None,
+                 method: str | None = None) -> None:
+        self.bag, self.window, self.hop, self.method = bag, window, hop, method
         self.config_name = config_name or ""
         self.config = self._load(config_name) if config_name else None
         self.stream: StreamMonitor | None = None
@@ -153,10 +156,14 @@ class BagAnalyzer:
         self.later_runs = False
 
     def _load(self, name: str) -> MonitorConfig:
+        problem = method_problem(self.method) if self.method else ""
+        if problem:
+            raise InputError(f"--method {self.method!r}: {problem}")
         try:
-            return with_timing(load_config(name), self.window, self.hop)
+            config = with_timing(load_config(name), self.window, self.hop)
         except ConfigError as error:
             raise InputError(f"monitor configuration: {error}") from None
+        return dataclasses.replace(config, method=self.method) if self.method else config
 
     def take(self, topic: str, message: Any) -> bool:
         """One message; False once the analysis is complete (a second run starts)."""
@@ -284,10 +291,10 @@ class Progress:
 
 
 def analyze(bag: Path, config: str | None = None, window: float | None = None, hop: float | None = None,
-            progress: TextIO | None = None) -> Analysis:
+            progress: TextIO | None = None, method: str | None = None) -> Analysis:
     """Read ``bag`` and compute its DN / CDN timeline (InputError / BagError for bad input)."""
     reader, wanted = open_bag(bag)
-    analyzer = BagAnalyzer(bag, config, window, hop)
+    analyzer = BagAnalyzer(bag, config, window, hop, method)
     bar = Progress(sum(reader.topics[name].message_count for name in wanted), progress)
     done = 0
     for topic, message in deserialized(reader, wanted):
@@ -616,6 +623,7 @@ def build_parser() -> argparse.ArgumentParser:
                         help="packaged monitor configuration (hs77, ls20) or YAML path; default: the layout's vehicle")
     parser.add_argument("--window", type=float, default=None, help="s, rolling window (default: configuration's)")
     parser.add_argument("--hop", type=float, default=None, help="s, time between updates (default: configuration's)")
+    parser.add_argument("--method", default=None, help="DN method (default: configuration's; as the monitor's)")
     return parser
 
 
@@ -636,7 +644,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ros2 run maglev_monitor analyze``."""
     args = build_parser().parse_args(argv)
     try:
-        analysis = analyze(args.bag, args.config, args.window, args.hop, progress=sys.stderr)
+        analysis = analyze(args.bag, args.config, args.window, args.hop, progress=sys.stderr, method=args.method)
         report = write_outputs(analysis, args.output)
     except (InputError, BagError) as error:
         print(f"error: {error}", file=sys.stderr)

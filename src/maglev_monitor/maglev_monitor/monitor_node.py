@@ -29,6 +29,7 @@ configuration's), ``max_gap_fill`` (lost steps bridged by interpolation).
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -58,6 +59,7 @@ from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
 from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of
+from .methods import method_problem
 from .rolling import CDN_SOURCE
 from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
@@ -119,16 +121,23 @@ class MonitorNode(Node):
         declare("vehicle", "", ParameterDescriptor(description="packaged configuration to use; empty = from layout"))
         declare("window", 0.0, ParameterDescriptor(description="s, rolling window length; 0 = configuration's"))
         declare("hop", 0.0, ParameterDescriptor(description="s, time between updates; 0 = configuration's"))
+        declare("method", "", ParameterDescriptor(
+            description="DN method (maglev_monitor.methods, e.g. bandlimit); empty = the configuration's"))
         declare("max_gap_fill", 5, ParameterDescriptor(
             description="lost steps up to this many are bridged by linear interpolation; longer gaps read invalid"))
 
     def _load_config(self, name: str) -> MonitorConfig:
         window = float(self.get_parameter("window").value) or None
         hop = float(self.get_parameter("hop").value) or None
+        method = str(self.get_parameter("method").value)
+        problem = method_problem(method) if method else ""
+        if problem:
+            raise StartupError(f"monitor parameter method: {method!r}: {problem}")
         try:
-            return with_timing(load_config(name), window, hop)
+            config = with_timing(load_config(name), window, hop)
         except ConfigError as error:
             raise StartupError(f"monitor configuration: {error}") from None
+        return dataclasses.replace(config, method=method) if method else config
 
     def _create_io(self) -> None:
         self.dn_publisher = self.create_publisher(DnArray, topics.DN, MONITORING)

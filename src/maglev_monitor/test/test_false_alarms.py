@@ -77,24 +77,37 @@ def test_no_window_reaches_warning(case: str, noise: float) -> None:
 
 
 @cache
-def harmonic_cdns(wavelength: float, amplitude: float) -> list[float]:
-    """CDN of a 5 s hs77 run at 600 km/h over a vertical harmonic, 4 s windows every 1 s, packaged method."""
+def harmonic_cdns(wavelength: float, amplitude: float, model: str = "nonlinear", method: str = METHOD,
+                  magnet_type: str = "ems", window: float = 4.0) -> list[float]:
+    """CDN of an hs77 run at 600 km/h over a vertical harmonic (two windows, hop a quarter window)."""
     from maglev_monitor.config import with_timing
     from maglev_monitor.sweep import channel_series
     from maglev_sim.runner import run
     from maglev_sim.scenario import parse_scenario
 
     track = {"type": "harmonic", "direction": "vertical", "wavelength": wavelength, "amplitude": amplitude}
-    result = run(parse_scenario({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 5.0,
-                                 "track": {"components": [track]}, "output": {"plots": False}}, "harmonic"))
-    config = with_timing(load_config("hs77"), 4.0, 1.0)
+    result = run(parse_scenario({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 1.25 * window, "model": model,
+                                 "magnet_type": magnet_type, "track": {"components": [track]},
+                                 "output": {"plots": False}}, "harmonic"))
+    config = dataclasses.replace(with_timing(load_config("hs77"), window, window / 4.0), method=method)
     return [u.cdn.value for u in Monitor(config).push(channel_series(config, result))]
 
 
 @pytest.mark.slow
-def test_true_alarms_stay_with_the_packaged_method() -> None:
-    """The monitor system test's cases in-process: run-in over 140 m / 5 mm waves CRITICAL, 20 m / 1 mm NORMAL."""
+def test_run_in_alarm_is_linear_and_a_nonlinear_response_still_reads() -> None:
+    """The monitor system test's run-in over 140 m / 5 mm reads the same on the linearised twin: not raised.
+
+    Its CDN (0.25, CRITICAL with the band-limited DN) is the run-in transient of the carbody and bogie
+    modes mixed with the forced response, which a linear vehicle has too.  The short-wave response
+    of ems_pm magnets over 20 m / 5 mm (the sweep's amplitude family) is nonlinear: the twin reads 0.
+    """
     assert load_config("hs77").method == METHOD
-    strong, gentle = harmonic_cdns(140.0, 0.005), harmonic_cdns(20.0, 0.001)
-    assert strong[0] > 0.2 and strong[-1] < 0.09, strong  # measured 0.260, 0.003 (plain: 0.254, 0.003)
-    assert max(gentle) < 0.05, gentle  # measured 0.012, 0.006
+    linear_view = harmonic_cdns(140.0, 0.005, method="bandlimit")
+    twin_view = harmonic_cdns(140.0, 0.005, "linearised", "bandlimit")
+    assert linear_view[0] > 0.2 and abs(twin_view[0] - linear_view[0]) < 0.02, (linear_view, twin_view)
+    strong, strong_twin = harmonic_cdns(140.0, 0.005), harmonic_cdns(140.0, 0.005, "linearised")
+    assert max(strong + strong_twin) < 0.1, (strong, strong_twin)  # measured 0.0, 0.004 on both
+    assert max(harmonic_cdns(20.0, 0.001)) < 0.05  # measured 0.012, 0.006 with bandlimit
+    short = harmonic_cdns(20.0, 0.005, magnet_type="ems_pm", window=8.0)
+    short_twin = harmonic_cdns(20.0, 0.005, "linearised", magnet_type="ems_pm", window=8.0)
+    assert min(short) > 0.03 and max(short_twin) < 0.01, (short, short_twin)  # measured 0.046, 0.05 and 0, 0
