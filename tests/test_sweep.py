@@ -35,7 +35,9 @@ from maglev_monitor.sweep import (
 
 GRID = {
     "base": {"vehicle": "hs77", "speed_kmh": 600.0, "duration": 10.0},
-    "monitor": {"config": "hs77", "window": 8.0, "hop": 2.0},
+    # the run-in CDN's rise with wavelength is linear (the linearised twin reads the same: test_false_alarms),
+    # so the packaged method does not read it; the sweep's trends are those of the band-limited DN
+    "monitor": {"config": "hs77", "window": 8.0, "hop": 2.0, "method": "bandlimit"},
     "settle": 2.0,
     "entry_phases": 4,
     "statistics": ["first", "mean"],

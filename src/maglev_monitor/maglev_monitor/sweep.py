@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import hashlib
 import itertools
 import json
@@ -78,6 +79,7 @@ import yaml
 
 from .comfort import comfort_band, record_comfort
 from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .methods import method_problem
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
 
@@ -139,8 +141,11 @@ def parse_grid(data: Any, origin: str) -> Grid:
     _expect(not unknown, origin, "<top>", f"unknown field(s): {', '.join(unknown)}")
     base, monitor = data.get("base", {}), data.get("monitor", {})
     _expect(isinstance(base, dict), origin, "base", "expected a mapping")
-    _expect(isinstance(monitor, dict) and set(monitor) <= {"config", "window", "hop"}, origin, "monitor",
-            "expected a mapping of config, window, hop")
+    _expect(isinstance(monitor, dict) and set(monitor) <= {"config", "window", "hop", "method"}, origin, "monitor",
+            "expected a mapping of config, window, hop, method")
+    method = monitor.get("method", "") if isinstance(monitor, dict) else ""
+    _expect(isinstance(method, str) and not (method and method_problem(method)), origin, "monitor.method",
+            f"{method!r}: {method_problem(method) if isinstance(method, str) else 'expected a string'}")
     settle = data.get("settle", 2.0)
     _expect(isinstance(settle, (int, float)) and settle >= 0, origin, "settle", f"must be >= 0, got {settle!r}")
     entry_phases = data.get("entry_phases", 1)
@@ -208,6 +213,8 @@ def case_scenario(grid: Grid, case: dict[str, Any]):
 
 def monitor_config(monitor: dict[str, Any]) -> MonitorConfig:
     config = load_config(monitor.get("config", "hs77"))
+    if monitor.get("method"):  # e.g. the paper's plain DN for its figures
+        config = dataclasses.replace(config, method=monitor["method"])
     return with_timing(config, monitor.get("window"), monitor.get("hop"), "grid monitor")
 
 
