@@ -46,7 +46,7 @@ from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, signal_dn
 
 PARTS = ("plain", "bandlimit", "floor", "surrogate", "periodic", *(k for k in SIFTS if k != "sift"))
-DEFAULT_METHOD = "plain"  #: of a file without ``method:`` (the packaged ones choose bandlimit)
+DEFAULT_METHOD = "plain"  #: of a file without ``method:`` (the packaged ones: bandlimit+surrogate+periodic)
 
 
 def method_problem(method: str) -> str:
