@@ -103,8 +103,8 @@ HARMONIC_DETECTION = 13.8
 def periodic_part(x: FloatArray, period: float, top: float) -> FloatArray:
     """Least-squares fit to x of the detected harmonics of ``period`` (samples) up to ``top`` (cycles/sample).
 
-    The fundamental is refined (within half a spectral bin) to the one whose
-    harmonics hold the most of x's energy: an error of a fraction of a bin
+    The fundamental is refined (within half a spectral bin) to the frequency
+    whose line holds the most of x's energy: an error of a fraction of a bin
     would drift the harmonics' phases across the window.  A harmonic above
     the fundamental is kept only where it is detected: its fitted power
     above ``HARMONIC_DETECTION`` times the power noise of the residual's
@@ -115,21 +115,21 @@ def periodic_part(x: FloatArray, period: float, top: float) -> FloatArray:
     n = x.size
     t = np.arange(n, dtype=float)
 
-    def fit(f0: float) -> tuple[FloatArray, FloatArray]:
-        k = np.arange(1, max(1, int(top / f0)) + 1)
-        phase = 2.0 * np.pi * f0 * np.outer(t, k)
+    def fit(f0: float, orders: int) -> tuple[FloatArray, FloatArray]:
+        phase = 2.0 * np.pi * f0 * np.outer(t, np.arange(1, orders + 1))
         basis = np.hstack([np.cos(phase), np.sin(phase)])
         return basis, np.linalg.lstsq(basis, x, rcond=None)[0]
 
-    def energy(f0: float) -> float:
-        basis, coef = fit(f0)
+    def energy(f0: float) -> float:  # of the fundamental alone: one line, cheap to refine on
+        basis, coef = fit(f0, 1)
         fitted = basis @ coef
         return -float(np.dot(fitted, fitted))
 
     f0 = 1.0 / period
     best = minimize_scalar(energy, method="bounded", bounds=(f0 - 0.5 / n, f0 + 0.5 / n),
                            options={"xatol": 1e-4 / n})
-    basis, coef = fit(float(best.x))
+    f0 = float(best.x)
+    basis, coef = fit(f0, max(1, int(top / f0)))
     residual = x - basis @ coef
     orders = coef.size // 2
     power = coef[:orders] ** 2 + coef[orders:] ** 2
