@@ -38,3 +38,13 @@ def start(processes: list[RosProcess]):
         return process
 
     return _start
+
+
+@pytest.fixture
+def ros():
+    """A test's own ROS node (subscriptions, inboxes), closed at teardown."""
+    from rosnode import RosTestNode  # rclpy only for the tests that ask for it
+
+    node = RosTestNode()
+    yield node
+    node.close()

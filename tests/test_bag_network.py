@@ -310,13 +310,6 @@ def test_decoded_values_equal_the_simulators_record(live_run: LiveRun) -> None:
 
 
 # ------------------------------------------------------------------ replay
-@pytest.fixture
-def ros() -> Iterator[RosTestNode]:
-    node = RosTestNode()
-    yield node
-    node.close()
-
-
 def assert_same_status(live: list[CdnStatus], replayed: list[CdnStatus]) -> None:
     assert [m.header.stamp for m in replayed] == [m.header.stamp for m in live]
     for a, b in zip(live, replayed, strict=True):

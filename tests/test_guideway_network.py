@@ -59,13 +59,6 @@ def recorded_span_steps(bag: Path) -> list[int]:
             if channel.topic == topics.GUIDEWAY_SPANS]
 
 
-@pytest.fixture
-def ros():
-    node = RosTestNode()
-    yield node
-    node.close()
-
-
 @pytest.mark.quick
 def test_network_with_the_guideway_node_equals_the_staggered_in_process_run(start, ros: RosTestNode,
                                                                             tmp_path: Path) -> None:

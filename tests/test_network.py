@@ -47,13 +47,6 @@ def relative_difference(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
 
 
-@pytest.fixture
-def ros():
-    node = RosTestNode()
-    yield node
-    node.close()
-
-
 @pytest.mark.quick
 @pytest.mark.parametrize("scenario, duration, container_count", [(LS20, 1.0, 1), (HS77, 0.5, 2)])
 def test_lockstep_over_dds_equals_in_process_run(start, tmp_path: Path, scenario: str, duration: float,
