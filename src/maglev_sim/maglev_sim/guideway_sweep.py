@@ -4,8 +4,10 @@
 
 Each case runs the vehicle in-process (staggered scheme) from rigid ground
 across one observed span and records that span's largest mid-span deflection
-and acceleration. Outputs ``results.csv`` and ``span_response.png``
-(deflection and acceleration against speed, one line per load).
+and acceleration, the loaded body's largest vertical acceleration and the
+largest levitation gap fluctuation (about the nominal gap) while it crosses.
+Outputs ``results.csv`` and ``span_response.png`` (each against speed, one
+line per load).
 
 Grid YAML::
 
@@ -29,6 +31,8 @@ from dataclasses import replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from maglev_common.validation import ConfigError, Fields, load_named_yaml, load_yaml_file, parse_yaml_text
 from maglev_control.gains import make_bank
@@ -92,11 +96,15 @@ def _case(grid: dict[str, Any], speed_kmh: float, mass: float) -> tuple[Scenario
     return replace(sc, settings=replace(sc.settings, duration=duration)), x_mid
 
 
-def span_crossing(sc: Scenario, x_mid: float) -> dict[str, float]:
-    """Largest deflection and |acceleration| at ``x_mid`` while ``sc`` runs (every step)."""
+def span_crossing(sc: Scenario, x_mid: float, body: str = "carbody") -> dict[str, float]:
+    """Largest deflection and |acceleration| at ``x_mid``, the largest vertical |acceleration|
+    of ``body`` and the largest levitation gap fluctuation while ``sc`` runs (every step)."""
     sim = Simulation(sc.model, sc)
     bank = make_bank(sim.layout, sc.gains)
-    w_max, a_max = 0.0, 0.0
+    body_index = [b.name for b in sc.model.bodies].index(body)
+    levitation = sc.model.kind_mask("levitation")
+    nominal = sim.coils.nominal_gap[levitation]
+    w_max = a_max = body_max = gap_max = 0.0
     for _ in range(int(round(sc.settings.duration / sim.control_period))):
         frame = sim.sample()
         events = sim.advance(bank.update(frame.gap, frame.gap_rate, frame.accel, frame.current))
@@ -104,7 +112,10 @@ def span_crossing(sc: Scenario, x_mid: float) -> dict[str, float]:
             raise RuntimeError(f"case ended early: {events[0]}")
         w, _, a = sim.guideway.beam.response(x_mid)
         w_max, a_max = max(w_max, w), max(a_max, abs(a))
-    return {"max_deflection_m": w_max, "max_acceleration_ms2": a_max}
+        body_max = max(body_max, abs(float(frame.body_accel_z[body_index])))
+        gap_max = max(gap_max, float(np.abs(frame.gap[levitation] - nominal).max()))
+    return {"max_deflection_m": w_max, "max_acceleration_ms2": a_max,
+            "max_body_acceleration_ms2": body_max, "max_gap_fluctuation_m": gap_max}
 
 
 def run_grid(grid: dict[str, Any]) -> list[dict[str, float]]:
@@ -113,7 +124,7 @@ def run_grid(grid: dict[str, Any]) -> list[dict[str, float]]:
     for mass in grid["masses"]:
         for speed in grid["speeds_kmh"]:
             sc, x_mid = _case(grid, speed, mass)
-            rows.append({"mass_kg": mass, "speed_kmh": speed, **span_crossing(sc, x_mid)})
+            rows.append({"mass_kg": mass, "speed_kmh": speed, **span_crossing(sc, x_mid, grid["body"])})
     return rows
 
 
@@ -123,17 +134,18 @@ def _plot(rows: list[dict[str, float]], path: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, (ax_w, ax_a) = plt.subplots(1, 2, figsize=(10, 4))
-    for mass in sorted({r["mass_kg"] for r in rows}):
-        sel = [r for r in rows if r["mass_kg"] == mass]
-        v = [r["speed_kmh"] for r in sel]
-        ax_w.plot(v, [r["max_deflection_m"] * 1e3 for r in sel], "o-", label=f"{mass / 1e3:g} t")
-        ax_a.plot(v, [r["max_acceleration_ms2"] for r in sel], "o-", label=f"{mass / 1e3:g} t")
-    ax_w.set(xlabel="speed (km/h)", ylabel="max mid-span deflection (mm)")
-    ax_a.set(xlabel="speed (km/h)", ylabel="max mid-span acceleration (m/s^2)")
-    ax_w.legend(title="load")
-    for ax in (ax_w, ax_a):
+    panels = [("max_deflection_m", 1e3, "max mid-span deflection (mm)"),
+              ("max_acceleration_ms2", 1.0, "max mid-span acceleration (m/s^2)"),
+              ("max_body_acceleration_ms2", 1.0, "max carbody vertical acceleration (m/s^2)"),
+              ("max_gap_fluctuation_m", 1e3, "max levitation gap fluctuation (mm)")]
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7.5))
+    for ax, (key, scale, label) in zip(axes.flat, panels, strict=True):
+        for mass in sorted({r["mass_kg"] for r in rows}):
+            sel = [r for r in rows if r["mass_kg"] == mass]
+            ax.plot([r["speed_kmh"] for r in sel], [r[key] * scale for r in sel], "o-", label=f"{mass / 1e3:g} t")
+        ax.set(xlabel="speed (km/h)", ylabel=label)
         ax.grid(True, alpha=0.3)
+    axes.flat[0].legend(title="load")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -160,7 +172,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     _plot(rows, out / "span_response.png")
     for r in rows:
         print(f"{r['mass_kg'] / 1e3:5.1f} t {r['speed_kmh']:6.1f} km/h: "
-              f"{r['max_deflection_m'] * 1e3:.3f} mm, {r['max_acceleration_ms2']:.3f} m/s^2")
+              f"span {r['max_deflection_m'] * 1e3:.3f} mm, {r['max_acceleration_ms2']:.3f} m/s^2; body "
+              f"{r['max_body_acceleration_ms2']:.3f} m/s^2; gap {r['max_gap_fluctuation_m'] * 1e3:.3f} mm")
     print(f"wrote {out / 'results.csv'} and {out / 'span_response.png'}")
     return 0
 
