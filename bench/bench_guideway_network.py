@@ -19,15 +19,12 @@ Run from a shell with the workspace environment: ``python bench/bench_guideway_n
 
 from __future__ import annotations
 
-import json
 import os
-import platform
 import statistics
 import sys
-import time
 from pathlib import Path
 
-from bench_network import network_run
+from bench_network import network_run, publish_results
 
 RESULTS = Path(__file__).resolve().parent / "results" / "guideway_network.json"
 RIGID, GIRDER = "ls20_german_high_80kmh", "ls20_girder_80kmh"
@@ -45,19 +42,13 @@ def main() -> int:
             factors[name].append(float(network_run(scenario, DURATION, guideway_node=node)["real_time_factor"]))
             print(f"{name}: real-time factor {factors[name][-1]:.3f}", flush=True)
     medians = {name: statistics.median(values) for name, values in factors.items()}
-    results = {
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-                   f"{platform.python_version()}",
-        "date": time.strftime("%Y-%m-%d"),
+    publish_results(RESULTS, {
         "duration_s": DURATION,
         "real_time_factors": factors,
         "median_real_time_factor": medians,
         "guideway_node_over_rigid": round(medians["girder_guideway_node"] / medians["rigid"], 3),
         "in_simulator_over_rigid": round(medians["girder_in_simulator"] / medians["rigid"], 3),
-    }
-    print(json.dumps(results, indent=2))
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(results, indent=2) + "\n")
+    })
     return 0
 
 

@@ -164,18 +164,22 @@ def main() -> int:
     for figures in runs.values():
         figures["round_trips_per_step"] = round(float(figures["step_us"]) / round_trip, 2)
         figures["step_us"] = round(float(figures["step_us"]), 1)
+    publish_results(RESULTS, {"ping_pong_60_doubles": {"median_us": round(round_trip, 1), "before_us": floor_before,
+                                                       "after_us": floor_after}, **runs})
+    return 0
+
+
+def publish_results(path: Path, figures: dict) -> None:
+    """Print the figures with the machine and date they came from, and write them to ``path``."""
     results = {
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
                    f"{platform.python_version()}",
         "date": time.strftime("%Y-%m-%d"),
-        "ping_pong_60_doubles": {"median_us": round(round_trip, 1), "before_us": floor_before,
-                                 "after_us": floor_after},
-        **runs,
+        **figures,
     }
     print(json.dumps(results, indent=2))
-    RESULTS.parent.mkdir(parents=True, exist_ok=True)
-    RESULTS.write_text(json.dumps(results, indent=2) + "\n")
-    return 0
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(results, indent=2) + "\n")
 
 
 if __name__ == "__main__":
