@@ -72,6 +72,16 @@ def hosts() -> Iterator[Hosts]:
         subprocess.run(["ip", "link", "del", bridge], capture_output=True, timeout=30)
 
 
+def assert_record_equals_in_process(record: Path, scenario: str, duration: float, keys: tuple[str, ...]) -> None:
+    """The simulator's record of a distributed run has every 1 ms step, each bit-identical in-process."""
+    distributed = np.load(record)
+    expected = run(load_scenario(scenario).with_duration(duration), mode="stepwise").series
+    steps = len(distributed["time"])
+    assert steps == round(duration / 1e-3)
+    for key in keys:
+        np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)
+
+
 def test_lockstep_run_across_three_hosts_equals_the_in_process_run(hosts: Hosts, tmp_path: Path) -> None:
     record = tmp_path / "across_hosts.npz"
     started: list[RosProcess] = []
@@ -95,12 +105,7 @@ def test_lockstep_run_across_three_hosts_equals_the_in_process_run(hosts: Hosts,
     finally:
         for process in reversed(started):
             process.stop()
-    distributed = np.load(record)
-    expected = run(load_scenario(SCENARIO).with_duration(DURATION), mode="stepwise").series
-    steps = len(distributed["time"])
-    assert steps == round(DURATION / 1e-3)
-    for key in ("gap", "current", "accel", "voltage"):
-        np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)
+    assert_record_equals_in_process(record, SCENARIO, DURATION, ("gap", "current", "accel", "voltage"))
 
 
 GIRDER, GIRDER_DURATION = "ls20_girder_80kmh", 2.0
@@ -121,9 +126,4 @@ def test_guideway_node_on_its_own_host_equals_the_staggered_in_process_run(hosts
     finally:
         for process in reversed(started):
             process.stop()
-    distributed = np.load(record)
-    expected = run(load_scenario(GIRDER).with_duration(GIRDER_DURATION), mode="stepwise").series
-    steps = len(distributed["time"])
-    assert steps == round(GIRDER_DURATION / 1e-3)
-    for key in ("gap", "gap_rate", "current", "accel", "voltage"):
-        np.testing.assert_array_equal(distributed[key], expected[key][:steps], err_msg=key)
+    assert_record_equals_in_process(record, GIRDER, GIRDER_DURATION, ("gap", "gap_rate", "current", "accel", "voltage"))
