@@ -25,6 +25,7 @@ from maglev_bag.errors import BagError
 from maglev_bag.metadata import TopicInfo
 from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class, profile_dict
 from maglev_bag.writer import BagWriter
+from maglev_common.counting import PublisherMatches
 from maglev_common.runtime import StartupError, run_nodes
 
 SUBSCRIPTION_DEPTH = 1000  # absorbs bursts while the writer is busy
@@ -59,7 +60,7 @@ class Recorder(Node):
         except BagError as error:
             raise StartupError(str(error)) from None
         self._recorded: dict[str, object] = {}
-        self._matched: dict[str, int] = {}
+        self._matches = PublisherMatches(self.get_logger())
         self._skipped: set[str] = set()
         self._closed = False
         self.create_timer(polling, self._discover)
@@ -92,16 +93,8 @@ class Recorder(Node):
                 self._subscribe(topic, types[0], publishers)
 
     def _report_matches(self) -> None:
-        """Log when a recorded topic's reader connects to more publishers.
-
-        A subscription exists before it is connected; only from the match on does
-        a publisher's traffic reach the bag, so this is the line to wait for.
-        """
-        for topic, subscription in self._recorded.items():
-            count = subscription.get_publisher_count()
-            if count > self._matched.get(topic, 0):
-                self.get_logger().info(f"Matched {count} publisher(s) on topic '{topic}'")
-            self._matched[topic] = count
+        """Log when a recorded topic's reader connects to more publishers (its traffic reaches the bag)."""
+        self._matches.report(self._recorded)
 
     def _subscribe(self, topic: str, type_name: str, publishers: Sequence[object]) -> None:
         try:

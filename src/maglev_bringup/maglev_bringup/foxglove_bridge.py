@@ -19,6 +19,7 @@ from rclpy.node import Node
 
 from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class, profile_dict
 from maglev_bringup import live_view
+from maglev_common.counting import PublisherMatches
 from maglev_common.runtime import StartupError, run_nodes
 
 SUBSCRIPTION_DEPTH = 1000
@@ -37,7 +38,7 @@ class FoxgloveBridge(Node):
         polling = float(declare(self, "polling_interval", 0.1, lambda v: v > 0, "must be > 0 s"))
         self._topics = live_view.normalise_topics(declare_string_list(self, "topics"))
         self._relayed: dict[str, object] = {}
-        self._matched: dict[str, int] = {}
+        self._matches = PublisherMatches(self.get_logger())
         self._skipped: set[str] = set()
         self._channels: list[foxglove.Channel] = []
         try:
@@ -62,11 +63,7 @@ class FoxgloveBridge(Node):
 
     def _report_matches(self) -> None:
         """Log when a relayed topic's reader connects to more publishers (from then on its traffic flows)."""
-        for topic, subscription in self._relayed.items():
-            count = subscription.get_publisher_count()
-            if count > self._matched.get(topic, 0):
-                self.get_logger().info(f"Matched {count} publisher(s) on topic '{topic}'")
-            self._matched[topic] = count
+        self._matches.report(self._relayed)
 
     def _relay(self, topic: str, type_name: str, publishers: Sequence[object]) -> None:
         try:

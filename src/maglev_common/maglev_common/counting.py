@@ -1,4 +1,4 @@
-"""Publishers that count what they send.
+"""Publishers that count what they send, and subscriptions whose matches are logged.
 
 Recorded bags are checked against what the nodes published, and an operator
 reading ``/diagnostics`` wants to see message counts, so every maglev node
@@ -7,6 +7,7 @@ publishes through :class:`CountedPublisher`.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 from rclpy.publisher import Publisher
@@ -39,3 +40,23 @@ def publish_counts(publishers: list[CountedPublisher]) -> dict[str, int]:
 def counts_text(publishers: list[CountedPublisher]) -> str:
     """The counts as one log line, e.g. ``/maglev/sensors=1000 /clock=1000``."""
     return " ".join(f"{topic}={count}" for topic, count in publish_counts(publishers).items())
+
+
+class PublisherMatches:
+    """Logs when a topic's reader connects to more publishers.
+
+    A subscription exists before it is connected; only from the match on does a
+    publisher's traffic arrive, so tests and operators wait for this line.
+    """
+
+    def __init__(self, logger: Any) -> None:
+        self._logger = logger
+        self._matched: dict[str, int] = {}
+
+    def report(self, subscriptions: Mapping[str, Any]) -> None:
+        """Log every topic of ``subscriptions`` (topic -> subscription) matched to more publishers than before."""
+        for topic, subscription in subscriptions.items():
+            count = subscription.get_publisher_count()
+            if count > self._matched.get(topic, 0):
+                self._logger.info(f"Matched {count} publisher(s) on topic '{topic}'")
+            self._matched[topic] = count
