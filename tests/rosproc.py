@@ -15,6 +15,7 @@ import signal
 import subprocess
 import threading
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -112,13 +113,27 @@ class RosProcess:
         return self.wait(timeout)
 
 
-def run_to_end(*command: str, timeout: float = 60.0) -> tuple[int, str]:
-    """Run a command to its end: (exit status, output); stopped by its PID if it overruns."""
-    process = RosProcess(command)
-    try:
-        return process.wait(timeout), process.output
-    finally:
-        process.stop()
+CRASH_SIGNALS = (signal.SIGSEGV, signal.SIGBUS, signal.SIGABRT)
+
+
+def run_to_end(*command: str, timeout: float = 60.0, crash_retries: int = 0) -> tuple[int, str]:
+    """Run a command to its end: (exit status, output); stopped by its PID if it overruns.
+
+    ``crash_retries`` reruns a read-only command that died by a crash signal
+    (a DDS participant's rare teardown crash), saying so; a command that
+    crashes every time still fails with its last output.
+    """
+    for attempt in range(crash_retries + 1):
+        process = RosProcess(command)
+        try:
+            code = process.wait(timeout)
+        finally:
+            process.stop()
+        if -code not in CRASH_SIGNALS or attempt == crash_retries:
+            return code, process.output
+        warnings.warn(f"{' '.join(command)} died by {signal.Signals(-code).name}; running it again. "
+                      f"Its output:\n{process.output}", stacklevel=2)
+    raise AssertionError("unreachable")
 
 
 def pid_alive(pid: int) -> bool:

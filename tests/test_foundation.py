@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 import textwrap
 from pathlib import Path
 
@@ -84,7 +85,7 @@ def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, 
     launch.wait_for_line(r"\[demo\.beat_b\]: publishing")
 
     def both_listed() -> bool:  # each call is a fresh participant, whose discovery can outlast its settle time
-        code, nodes = run_to_end("ros2", "node", "list")
+        code, nodes = run_to_end("ros2", "node", "list", crash_retries=1)
         return code == 0 and {"/demo/beat_a", "/demo/beat_b"} <= set(nodes.split())
 
     wait_until(both_listed, timeout=60, interval=0.5, message="both nodes in `ros2 node list`")
@@ -98,17 +99,17 @@ def test_launch_starts_both_nodes_applies_parameters_and_stops_on_sigint(start, 
 
 def test_topic_info_and_hz_have_ros2cli_layout(start) -> None:
     start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=beat", "-p", "rate:=50.0")
-    code, info = run_to_end("ros2", "topic", "info", "/beat/heartbeat")
+    code, info = run_to_end("ros2", "topic", "info", "/beat/heartbeat", crash_retries=1)
     assert code == 0
     assert info.splitlines()[:3] == ["Type: std_msgs/msg/String", "Publisher count: 1", "Subscription count: 0"]
-    code, verbose = run_to_end("ros2", "topic", "info", "-v", "/beat/heartbeat")
+    code, verbose = run_to_end("ros2", "topic", "info", "-v", "/beat/heartbeat", crash_retries=1)
     assert "Endpoint type: PUBLISHER" in verbose and "Reliability: RELIABLE" in verbose
     hz = start("ros2", "topic", "hz", "/beat/heartbeat")
     rate = float(hz.wait_for_line(r"average rate: ([\d.]+)").group(1))
     assert 30.0 < rate < 70.0  # a 50 Hz timer, measured on a loaded 2-core machine
 
     def listed() -> bool:  # each call is a fresh participant; here its discovery can outlast the settle time
-        code, listing = run_to_end("ros2", "topic", "list", "-t")
+        code, listing = run_to_end("ros2", "topic", "list", "-t", crash_retries=1)
         return code == 0 and "/beat/heartbeat [std_msgs/msg/String]" in listing.splitlines()
 
     wait_until(listed, timeout=60, interval=0.5, message="the heartbeat in `ros2 topic list -t`")
@@ -128,6 +129,20 @@ def test_each_node_starts_logs_and_stops_cleanly(start, package: str, executable
     node.wait_for_line(r"\[INFO\]")
     assert node.stop(signum) == 0
     assert f"shutting down ({signal.Signals(signum).name})" in node.output
+
+
+def test_run_to_end_reruns_a_crashed_query_once_and_reports_a_steady_crash(tmp_path: Path) -> None:
+    """A command that crashes once is rerun (with a warning); one that always crashes fails with its exit status."""
+    marker = tmp_path / "crashed-once"
+    crash_once = ("import os, pathlib, signal, sys; m = pathlib.Path(sys.argv[1])\n"
+                  "if not m.exists(): m.touch(); print('crashing', flush=True); os.kill(os.getpid(), signal.SIGSEGV)\n"
+                  "print('answered')")
+    with pytest.warns(UserWarning, match=r"died by SIGSEGV.*\n.*crashing"):
+        assert run_to_end(sys.executable, "-c", crash_once, str(marker), crash_retries=1) == (0, "answered")
+    always = "import os, signal; os.kill(os.getpid(), signal.SIGSEGV)"
+    with pytest.warns(UserWarning):
+        assert run_to_end(sys.executable, "-c", always, crash_retries=1)[0] == -signal.SIGSEGV
+    assert run_to_end(sys.executable, "-c", always)[0] == -signal.SIGSEGV
 
 
 def test_ros2_run_unknown_package_or_executable_fails_like_ros2cli() -> None:

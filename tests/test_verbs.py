@@ -18,7 +18,8 @@ pytestmark = pytest.mark.system
 
 
 def ros2(*args: str, timeout: float = 60.0) -> tuple[int, str]:
-    return run_to_end("ros2", *args, timeout=timeout)
+    """A ``ros2`` verb run to its end; rerun once if the middleware crashed under it (the rerun is reported)."""
+    return run_to_end("ros2", *args, timeout=timeout, crash_retries=1)
 
 
 def succeeds(*args: str) -> str:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import os
 import shutil
 import sys
@@ -63,11 +64,23 @@ def main(argv: Sequence[str] | None = None) -> int:
         from maglev_ros2 import run
 
         return run.main_from_argv(args[1:])
+    _report_crashes()
     options = parser.parse_args(args)
     if options.verb is None:
         parser.print_help()
         return 0
     return int(options.handler(options) or 0)
+
+
+def _report_crashes() -> None:
+    """Keep what a verb printed, and say where it was, should the middleware crash under it.
+
+    A short-lived DDS participant can die by a signal inside the C layers
+    (rare, under load); line-buffered output survives that, and the Python
+    traceback of every thread tells the operator what the verb was doing.
+    """
+    faulthandler.enable()
+    sys.stdout.reconfigure(line_buffering=True)
 
 
 if __name__ == "__main__":
