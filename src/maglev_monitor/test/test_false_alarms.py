@@ -7,6 +7,8 @@ rank test against phase-randomised surrogates for windows that do not
 repeat) must keep every window below WARNING, with white noise of up to 5 %
 of each channel's RMS.  On the linearised twin (scenario ``model:
 linearised``) whatever the monitor reports is by definition a false alarm.
+Over the study's harmonic wavelength family (1 mm, 10-200 m at 600 km/h)
+neither the twin nor the nearly linear nonlinear model may alarm either.
 hs77 runs at 300 km/h on German low and 200 km/h on German high (it loses
 levitation in-process from 450 and 300 km/h); the bench
 (``bench/bench_dn_methods.py``) covers three speeds per spectrum.
@@ -64,8 +66,7 @@ def monitor(vehicle: str, method: str) -> Monitor:
 @pytest.mark.parametrize("noise", NOISE)
 @pytest.mark.parametrize("case", list(CASES))
 def test_no_window_reaches_warning(case: str, noise: float) -> None:
-    rng = np.random.default_rng(11)
-    series = {k: v + rng.normal(0.0, noise * np.std(v), v.size) for k, v in channels(case).items()}
+    series = with_noise(channels(case), noise)
     vehicle = CASES[case]["vehicle"]
     plain = [u.cdn.value for u in monitor(vehicle, "plain").push(series)]
     tested = monitor(vehicle, METHOD).push(series)
@@ -76,10 +77,16 @@ def test_no_window_reaches_warning(case: str, noise: float) -> None:
     assert max(cdns) <= 0.1, [(u.time, {k: (r.raw, r.status) for k, r in u.channels.items()}) for u in tested]
 
 
+def with_noise(series: dict[str, np.ndarray], noise: float) -> dict[str, np.ndarray]:
+    """Each channel plus white noise of ``noise`` times its RMS (seeded: the same on every run)."""
+    rng = np.random.default_rng(11)
+    return {k: v + rng.normal(0.0, noise * np.std(v), v.size) for k, v in series.items()}
+
+
 @cache
-def harmonic_cdns(wavelength: float, amplitude: float, model: str = "nonlinear", method: str = METHOD,
-                  magnet_type: str = "ems", window: float = 4.0) -> list[float]:
-    """CDN of an hs77 run at 600 km/h over a vertical harmonic (two windows, hop a quarter window)."""
+def harmonic_series(wavelength: float, amplitude: float, model: str = "nonlinear", magnet_type: str = "ems",
+                    window: float = 4.0) -> tuple[object, dict[str, np.ndarray]]:
+    """(monitor config, channels) of an hs77 run at 600 km/h over a vertical harmonic: two windows, hop a quarter."""
     from maglev_monitor.config import with_timing
     from maglev_monitor.sweep import channel_series
     from maglev_sim.runner import run
@@ -89,8 +96,37 @@ def harmonic_cdns(wavelength: float, amplitude: float, model: str = "nonlinear",
     result = run(parse_scenario({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 1.25 * window, "model": model,
                                  "magnet_type": magnet_type, "track": {"components": [track]},
                                  "output": {"plots": False}}, "harmonic"))
-    config = dataclasses.replace(with_timing(load_config("hs77"), window, window / 4.0), method=method)
-    return [u.cdn.value for u in Monitor(config).push(channel_series(config, result))]
+    assert not result.events, result.events
+    config = with_timing(load_config("hs77"), window, window / 4.0)
+    return config, channel_series(config, result)
+
+
+@cache
+def harmonic_cdns(wavelength: float, amplitude: float, model: str = "nonlinear", method: str = METHOD,
+                  magnet_type: str = "ems", window: float = 4.0, noise: float = 0.0) -> list[float]:
+    """CDN of each window of :func:`harmonic_series`, read with ``method``, with ``noise`` added."""
+    config, series = harmonic_series(wavelength, amplitude, model, magnet_type, window)
+    monitor = Monitor(dataclasses.replace(config, method=method))
+    return [u.cdn.value for u in monitor.push(with_noise(series, noise))]
+
+
+#: the study's wavelength family (1 mm at 600 km/h, 10-200 m: excitation 16.7 Hz down to 0.83 Hz)
+PAPER_WAVELENGTHS = (10.0, 20.0, 50.0, 100.0, 200.0)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("noise", NOISE)
+@pytest.mark.parametrize("model", ["nonlinear", "linearised"])
+@pytest.mark.parametrize("wavelength", PAPER_WAVELENGTHS)
+def test_no_window_reaches_warning_over_the_studys_harmonic_irregularities(wavelength: float, model: str,
+                                                                             noise: float) -> None:
+    """1 mm harmonics over the study's wavelengths, 8 s windows: the twin is linear by construction, and the
+    nonlinear model's response at 1 mm is nearly linear (its magnets follow the rail); neither may alarm."""
+    cdns = harmonic_cdns(wavelength, 0.001, model, window=8.0, noise=noise)
+    print(f"{wavelength:g} m, {model}, noise {noise:.0%}: {len(cdns)} windows, largest CDN {max(cdns):.3f}")
+    assert len(cdns) == 2 and max(cdns) <= 0.1, cdns
+    if noise and wavelength >= 50.0:  # the false alarm this guards against: plain reads 0.14-0.40 here
+        assert max(harmonic_cdns(wavelength, 0.001, model, "plain", window=8.0, noise=noise)) > 0.1
 
 
 @pytest.mark.slow
