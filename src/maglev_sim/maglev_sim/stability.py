@@ -12,7 +12,15 @@ are linear away from their limits. Two checks are made:
   that matches the simulation (and catches current loops too fast for the
   sampling rate).
 
-Run ``stability_check <vehicle> [--gains FILE] [--magnet-type T] [--kp X]``.
+Over a flexible guideway the sampled check follows the run's coupling
+scheme: ``monolithic`` discretises vehicle and beam together (the physics);
+``staggered`` discretises them as the co-simulation steps them (the vehicle
+over a period with the rail drifting at its last rate, the beam over the
+same period from the forces at its start), so it predicts whether the
+exchange itself is stable.
+
+Run ``stability_check <vehicle> [--gains FILE] [--magnet-type T] [--kp X]
+[--guideway NAME|FILE] [--scheme staggered|monolithic]``.
 """
 
 from __future__ import annotations
@@ -87,8 +95,52 @@ class StabilityReport:
         return "\n".join(lines)
 
 
+def _zero_order_hold(a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Phi, Gamma) of ``dx/dt = A x + B u`` over ``t`` with ``u`` held."""
+    size = a.shape[0]
+    aug = np.zeros((size + b.shape[1], size + b.shape[1]))
+    aug[:size, :size] = a * t
+    aug[:size, size:] = b * t
+    ex = expm(aug)
+    return ex[:size, :size], ex[:size, size:]
+
+
+def _staggered_plant(sim, a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(Phi, Gamma) of one staggered exchange step over the coupled state ``[y, q, qd]``.
+
+    The vehicle integrates over the period with the rail's deflection drifting
+    at its last rate (modal coordinates ``q + qd tau``, as the kernel extrapolates
+    the answer); the beam integrates its own modes over the same period with the
+    magnet forces of the period's start held.
+    """
+    ny = sim.y.size
+    size = a.shape[0]
+    nb = (size - ny) // 2
+    drift = np.zeros((2 * nb, 2 * nb))
+    drift[:nb, nb:] = np.eye(nb)
+    vehicle = np.zeros((size, size))
+    vehicle[:ny] = a[:ny]
+    vehicle[ny:, ny:] = drift
+    phi_vehicle, gam_vehicle = _zero_order_hold(vehicle, b, t)
+    beam = sim.guideway.beam
+    omega, zeta = beam.omega.ravel(), beam.spec.damping_ratio
+    structure = drift.copy()
+    structure[nb:, :nb] = np.diag(-omega ** 2)
+    structure[nb:, nb:] = np.diag(-2.0 * zeta * omega)
+    phi_beam, gam_beam = _zero_order_hold(structure, np.eye(2 * nb), t)
+    held_forcing = a[ny:].copy()  # the magnet forces' share of the beam rows, held over the period
+    held_forcing[:, ny:] -= structure
+    phi = np.vstack([phi_vehicle[:ny], gam_beam @ held_forcing])
+    phi[ny:, ny:] += phi_beam
+    gam = np.vstack([gam_vehicle[:ny], np.zeros((2 * nb, b.shape[1]))])
+    return phi, gam
+
+
 def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
-    """(continuous A_cl, discrete Phi_cl) over the state ``[y, integrals]``."""
+    """(continuous A_cl, discrete Phi_cl) over the state ``[y, integrals]``.
+
+    The discrete loop follows the simulation's guideway scheme (see the module docstring).
+    """
     a, b = sim.jacobians()
     n, m = sim.model.n_dof, sim.model.n_cp
     size = a.shape[0]
@@ -108,11 +160,8 @@ def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
     gain_c = np.diag((r + kc) * ki)
     a_cl = np.block([[a + b @ gain_y, b @ gain_c], [s_gap, np.zeros((m, m))]])
     # sampled: c+ = c + T e; u = gain_y y + gain_c c+ ; y+ = Phi y + Gamma u
-    aug = np.zeros((size + m, size + m))
-    aug[:size, :size] = a * t
-    aug[:size, size:] = b * t
-    ex = expm(aug)
-    phi, gam = ex[:size, :size], ex[:size, size:]
+    staggered = sim.guideway is not None and sim.guideway.scheme == "staggered"
+    phi, gam = _staggered_plant(sim, a, b, t) if staggered else _zero_order_hold(a, b, t)
     c_next_y = t * s_gap
     u_y = gain_y + gain_c @ c_next_y
     phi_cl = np.block([[phi + gam @ u_y, gam @ gain_c], [c_next_y, np.eye(m)]])
@@ -120,12 +169,16 @@ def closed_loop_matrices(sim, gains: GainSet) -> tuple[np.ndarray, np.ndarray]:
 
 
 def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_type: str = "ems",
-                    overrides: dict | None = None, guideway=None) -> StabilityReport:
+                    overrides: dict | None = None, guideway=None,
+                    scheme: str = "monolithic") -> StabilityReport:
     """Eigenvalue check of ``vehicle`` (name or path) with ``gains`` (default: vehicle's set).
 
     ``guideway`` (a :class:`~maglev_sim.guideway.GuidewaySpec`, name or path) couples the
     vehicle at rest to a flexible guideway (e.g. a bench beam on springs): the
-    linearisation then includes the beam's modes under the static vehicle.
+    linearisation then includes the beam's modes under the static vehicle, and
+    ``scheme`` says how the sampled loop exchanges with them (``monolithic``:
+    the coupled physics; ``staggered``: the co-simulation exchange the runs use
+    by default).
     """
 
     model = load_vehicle(vehicle)
@@ -139,7 +192,7 @@ def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_typ
         guideway = load_guideway(guideway)
     sim = Simulation(model, SimulationSettings(magnet_type=magnet_type,
                                                control_period=gain_set.control_period,
-                                               guideway=guideway))
+                                               guideway=guideway, guideway_scheme=scheme))
     a_cl, phi_cl = closed_loop_matrices(sim, gain_set)
     return StabilityReport(vehicle=model.name, magnet_type=magnet_type,
                            continuous_eigenvalues=np.linalg.eigvals(a_cl),
@@ -156,12 +209,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--magnet-type", default="ems", choices=("ems", "ems_pm", "ems_sc"))
     for key in ("kp", "ki", "kd", "ka", "kc"):
         parser.add_argument(f"--{key}", type=float, help=f"override {key} of the levitation points")
+    parser.add_argument("--guideway", help="packaged guideway name or guideway YAML path (default: rigid)")
+    parser.add_argument("--scheme", default="monolithic", choices=("monolithic", "staggered"),
+                        help="how the sampled loop exchanges with the guideway (default: monolithic)")
     args = parser.parse_args(argv)
     overrides = {k: getattr(args, k) for k in ("kp", "ki", "kd", "ka", "kc")
                  if getattr(args, k) is not None}
     try:
         report = check_stability(args.vehicle, args.gains, args.magnet_type,
-                                 {"levitation": overrides} if overrides else None)
+                                 {"levitation": overrides} if overrides else None,
+                                 guideway=args.guideway, scheme=args.scheme)
     except ConfigError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

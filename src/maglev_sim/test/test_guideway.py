@@ -188,9 +188,9 @@ def test_seed003_trends_on_the_girder() -> None:
 # ---------------------------------------------------------------- seed 004 bench
 @pytest.mark.parametrize("stiffness", [4.0e6, 2.0e7])
 def test_bench_static_levitation_converges(stiffness: float) -> None:
-    """On a 5 t beam at 4 and 20 MN/m: predicted stable, and the gaps settle from a 0.3 mm drop."""
+    """On a 5 t beam at 4 and 20 MN/m: predicted stable in both schemes, and the gaps settle from a 0.3 mm drop."""
     spec = _bench(5000.0, stiffness)
-    assert check_stability("ls20", guideway=spec).stable
+    assert all(check_stability("ls20", guideway=spec, scheme=s).stable for s in ("monolithic", "staggered"))
     sc = scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 2.0, "initial_drop": 3e-4})
     sc = replace(sc, settings=replace(sc.settings, guideway=spec))
     res = run(sc)
@@ -199,24 +199,39 @@ def test_bench_static_levitation_converges(stiffness: float) -> None:
     assert dev[-1] < 0.03 * dev[0]
 
 
-def test_light_stiff_bench_does_not_converge() -> None:
-    """A 1 t beam on 100 MN/m: static levitation from a 0.3 mm drop ends in lost levitation
-    (both schemes); stiffer still (300 MN/m) the sampled linearisation itself is unstable."""
+def _bench_run(spec, scheme: str, duration: float = 0.3):
+    """Static levitation over ``spec`` from a 1 nm drop: (result, largest gap deviation per step)."""
+    sc = scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": duration, "initial_drop": 1e-9})
+    res = run(replace(sc, settings=replace(sc.settings, guideway=spec, guideway_scheme=scheme)))
+    gap = res.series["gap"]
+    return res, np.abs(gap - gap[0]).max(axis=1)
+
+
+def test_light_stiff_bench_does_not_converge_in_the_exchange_and_the_check_predicts_it() -> None:
+    """A 1 t beam on 100 MN/m (the light, stiff bench of seed 004).
+
+    The staggered exchange (the default: the beam stepped from the forces at the period's start, as a
+    co-simulation does) is unstable: its sampled loop has a spectral radius of about 1.37, and a 1 nm
+    drop grows by that factor per step until levitation is lost, within a tenth of a second.  Vehicle and
+    beam integrated together are stable at 100 MN/m; only at 300 MN/m (an 87 Hz beam under a 1 kHz
+    controller) does the coupled physics itself turn unstable, and slowly.
+    """
     spec = _bench(1000.0, 1.0e8)
-    for scheme in ("staggered", "monolithic"):
-        sc = scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 0.5,
-                            "initial_drop": 3e-4})
-        sc = replace(sc, settings=replace(sc.settings, guideway=spec, guideway_scheme=scheme))
-        res = run(sc)
-        assert not res.ok and res.events[0].kind in ("contact", "levitation_lost"), scheme
+    staggered = check_stability("ls20", guideway=spec, scheme="staggered")
+    assert not staggered.stable and 1.2 < staggered.spectral_radius < 1.6, staggered.summary()
+    res, dev = _bench_run(spec, "staggered")
+    assert not res.ok and res.events[0].kind in ("contact", "levitation_lost") and res.events[0].time < 0.2
+    growth = (dev[40] / dev[20]) ** (1.0 / 20)  # per step, once the unstable mode dominates
+    assert growth == pytest.approx(staggered.spectral_radius, rel=0.05)
+
+    assert check_stability("ls20", guideway=spec, scheme="monolithic").stable
+    res, dev = _bench_run(spec, "monolithic")
+    assert res.ok and dev.max() < 1e-8, res.events
     stiffer = _bench(1000.0, 3.0e8)
-    report = check_stability("ls20", guideway=stiffer)
-    assert not report.stable and report.spectral_radius > 1.0
-    sc = scenario_from({"vehicle": "ls20", "speed_kmh": 0.0, "duration": 0.5, "initial_drop": 1e-6})
-    sc = replace(sc, settings=replace(sc.settings, guideway=stiffer))
-    res = run(sc)
-    gap = np.abs(res.series["gap"] - 0.008).max(axis=1)
-    assert not res.ok or gap[-1] > 100 * gap[0]  # a growing oscillation from a micrometre
+    coupled = check_stability("ls20", guideway=stiffer, scheme="monolithic")
+    assert not coupled.stable and 1.0 < coupled.spectral_radius < 1.05
+    res, dev = _bench_run(stiffer, "monolithic")
+    assert dev[-1] > 2.0 * dev[40]  # a growing oscillation
 
 
 def test_staggered_fused_equals_stepwise() -> None:
