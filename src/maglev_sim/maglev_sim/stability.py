@@ -53,6 +53,7 @@ class StabilityReport:
     continuous_eigenvalues: np.ndarray
     discrete_eigenvalues: np.ndarray
     control_period: float
+    sampling: str = "ZOH"  #: how the sampled loop was discretised (with a guideway: its exchange scheme)
 
     @property
     def max_real_part(self) -> float:
@@ -87,7 +88,7 @@ class StabilityReport:
             f"{self.continuous_eigenvalues.size} closed-loop states, control period "
             f"{self.control_period * 1e3:g} ms",
             f"continuous: max real part {self.max_real_part:+.4g} 1/s",
-            f"sampled (ZOH): spectral radius {self.spectral_radius:.6f}",
+            f"sampled ({self.sampling}): spectral radius {self.spectral_radius:.6f}",
             "least stable modes (f Hz, damping ratio, real part 1/s):",
         ]
         lines += [f"  {f:9.3f}  {z:+.4f}  {r:+.4g}" for f, z, r in self.least_damped()]
@@ -197,7 +198,8 @@ def check_stability(vehicle: str, gains: GainSet | str | None = None, magnet_typ
     return StabilityReport(vehicle=model.name, magnet_type=magnet_type,
                            continuous_eigenvalues=np.linalg.eigvals(a_cl),
                            discrete_eigenvalues=np.linalg.eigvals(phi_cl),
-                           control_period=gain_set.control_period)
+                           control_period=gain_set.control_period,
+                           sampling="ZOH" if guideway is None else f"ZOH, {scheme} guideway exchange")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -35,3 +35,15 @@ def test_cli_exit_codes(capsys) -> None:
     assert main(["ls20", "--kp", "2000"]) == 1
     assert "UNSTABLE" in capsys.readouterr().out
     assert main(["nosuchvehicle"]) == 2
+
+
+def test_cli_checks_a_guideway_file_in_the_scheme_asked_for(tmp_path, capsys) -> None:
+    """The light, stiff bench as a user's YAML: unstable in the staggered exchange, stable coupled."""
+    light = tmp_path / "light_bench.yaml"
+    light.write_text("name: light_bench\ntype: bench\ndamping_ratio: 0.02\n"
+                     "bench: {mass: 1000.0, stiffness: 1.0e8, start: -10.0, length: 20.0}\n")
+    assert main(["ls20", "--guideway", str(light), "--scheme", "staggered"]) == 1
+    assert "sampled (ZOH, staggered guideway exchange)" in capsys.readouterr().out
+    assert main(["ls20", "--guideway", str(light)]) == 0
+    assert main(["ls20", "--guideway", "no_such_guideway"]) == 2
+    assert "no_such_guideway" in capsys.readouterr().err
