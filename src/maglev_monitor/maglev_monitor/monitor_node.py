@@ -113,6 +113,12 @@ class MonitorNode(Node):
             "the configuration of the layout's vehicle"
         self.get_logger().info(f"monitor ready: waiting for the vehicle layout on {topics.LAYOUT} ({what})")
 
+    def destroy_node(self) -> None:
+        """End the monitor's worker processes with the node."""
+        if self.stream is not None:
+            self.stream.monitor.close()
+        super().destroy_node()
+
     # ------------------------------------------------------------ set-up
     def _declare_parameters(self) -> None:
         declare = self.declare_parameter
@@ -123,6 +129,9 @@ class MonitorNode(Node):
         declare("hop", 0.0, ParameterDescriptor(description="s, time between updates; 0 = configuration's"))
         declare("method", "", ParameterDescriptor(
             description="DN method (maglev_monitor.methods, e.g. bandlimit); empty = the configuration's"))
+        declare("workers", 2, ParameterDescriptor(
+            description="processes analysing the channels of an update in parallel (the machine's cores, so an "
+                        "update ends within its hop); 1 = in the node's own process"))
         declare("max_gap_fill", 5, ParameterDescriptor(
             description="lost steps up to this many are bridged by linear interpolation; longer gaps read invalid"))
 
@@ -172,9 +181,11 @@ class MonitorNode(Node):
         if self.stream is not None:
             self.get_logger().info(f"new vehicle layout ({layout.vehicle}): a new run, monitoring restarts")
             self.last_update = None
+            self.stream.monitor.close()
         try:
             config = self.config or self._config_for(layout.vehicle)
-            self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value))
+            self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value),
+                                        self._workers())
         except (StartupError, SourceError) as error:
             self._fatal(str(error))
             return
@@ -186,6 +197,12 @@ class MonitorNode(Node):
         while self.waiting and self.stream is not None:
             kind, queued = self.waiting.popleft()
             self._dispatch(kind, queued)
+
+    def _workers(self) -> int:
+        workers = int(self.get_parameter("workers").value)
+        if workers < 1:
+            raise StartupError(f"monitor parameter workers: {workers}: must be at least 1")
+        return workers
 
     def _config_for(self, vehicle: str) -> MonitorConfig:
         config = self._load_config(vehicle)

@@ -6,14 +6,22 @@ is low-pass filtered and decimated to the channel's configured rate, its DN
 computed, the CDN combined from the component DNs, and every quantity's
 alarm state machine advanced.  A ROS node only has to map message fields to
 channel names and publish the returned updates.
+
+The channels' DNs are independent, so ``workers`` > 1 analyses them in that
+many worker processes (the monitor node uses the machine's cores, so an
+update finishes within its hop); the results are the same as in one process.
 """
 
 from __future__ import annotations
 
+import multiprocessing
+import signal
 import time as _time
 from collections.abc import Mapping
+from concurrent.futures import Executor, ProcessPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -21,9 +29,9 @@ from scipy.signal import resample_poly
 
 from .alarm import AlarmEvent, AlarmStateMachine, Level
 from .cdn import CdnResult, combine
-from .config import ChannelConfig, MonitorConfig, load_config
+from .config import MonitorConfig, load_config
 from .critical import FloatArray
-from .dn import DnResult, check_window
+from .dn import DnParams, DnResult, check_window
 from .methods import DnMethod
 
 #: Source name of the CDN in alarm events and level maps.
@@ -91,9 +99,13 @@ class MonitorUpdate:
 class Monitor:
     """Rolling DN per channel, CDN and alarms, fed blocks of samples."""
 
-    def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0) -> None:
+    def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0, workers: int = 1) -> None:
+        if workers < 1:
+            raise ValueError(f"workers must be at least 1, got {workers}")
         self.config = config or load_config()
         self.start_time = start_time
+        self.workers = workers
+        self._pool: Executor | None = None
         n = self.config.window_samples
         self._buffers = {c.name: RingBuffer(n) for c in self.config.channels}
         sources = [c.name for c in self.config.channels] + [CDN_SOURCE]
@@ -129,7 +141,7 @@ class Monitor:
         """DN, CDN and alarms over the current windows."""
         t0 = _time.perf_counter()
         now = self.start_time + self.samples_seen / self.config.source_rate_hz
-        dns = {c.name: self._channel_dn(c) for c in self.config.channels}
+        dns = self._channel_dns()
         cfg = self.config.cdn
         cdn = combine(dns, cfg.components, cfg.rule, cfg.min_components)
         results: dict[str, DnResult | CdnResult] = {**dns, CDN_SOURCE: cdn}
@@ -142,17 +154,43 @@ class Monitor:
         return MonitorUpdate(now, dns, cdn, self.levels, tuple(events),
                              _time.perf_counter() - t0)
 
-    def _channel_dn(self, channel: ChannelConfig) -> DnResult:
-        x = self._buffers[channel.name].values()
-        reason = check_window(x, self.config.dn)  # on raw samples: flatness is scale-relative
-        if not reason and channel.noise_floor > 0.0:
-            rms = float(np.std(x))
-            if rms < channel.noise_floor:
-                reason = f"quiet: RMS {rms:.3g} below the noise floor {channel.noise_floor:g}"
-        if reason:
-            return DnResult.invalid(reason)
-        x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
-        return self.method(x, channel.rate_hz, self.config.dn, channel.band_hz)
+    def _channel_dns(self) -> dict[str, DnResult]:
+        """Each channel's DN: windows checked and decimated here, the analyses in the pool if there is one."""
+        results: dict[str, DnResult] = {}
+        jobs: dict[str, tuple] = {}
+        for channel in self.config.channels:
+            x = self._buffers[channel.name].values()
+            reason = check_window(x, self.config.dn)  # on raw samples: flatness is scale-relative
+            if not reason and channel.noise_floor > 0.0:
+                rms = float(np.std(x))
+                if rms < channel.noise_floor:
+                    reason = f"quiet: RMS {rms:.3g} below the noise floor {channel.noise_floor:g}"
+            if reason:
+                results[channel.name] = DnResult.invalid(reason)
+            else:
+                x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
+                jobs[channel.name] = (self.config.method, x, channel.rate_hz, self.config.dn, channel.band_hz)
+        if self.workers > 1 and len(jobs) > 1:
+            pool = self._executor()
+            futures = {name: pool.submit(_analyse, *job) for name, job in jobs.items()}
+            analysed = {name: future.result() for name, future in futures.items()}
+        else:
+            analysed = {name: self.method(*job[1:]) for name, job in jobs.items()}
+        return {c.name: results.get(c.name) or analysed[c.name] for c in self.config.channels}
+
+    def _executor(self) -> Executor:
+        if self._pool is None:
+            # forkserver: a process with DDS threads must not fork its workers
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("forkserver"),
+                                             initializer=_leave_interrupts_to_the_parent)
+        return self._pool
+
+    def close(self) -> None:
+        """End the worker processes (if any); the monitor may still be used, in one process."""
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+        self.workers = 1
 
     def _blocks(self, samples: Mapping[str, ArrayLike]) -> dict[str, FloatArray]:
         unknown = sorted(set(samples) - set(self._buffers))
@@ -176,3 +214,18 @@ class Monitor:
     def _at_hop(self) -> bool:
         window, hop = self.config.window_samples, self.config.hop_samples
         return self.samples_seen >= window and (self.samples_seen - window) % hop == 0
+
+
+def _leave_interrupts_to_the_parent() -> None:
+    """A worker ignores Ctrl-C: the monitor that owns it ends it (a terminal sends SIGINT to the whole group)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@lru_cache(maxsize=8)
+def _method(name: str) -> DnMethod:
+    return DnMethod(name)
+
+
+def _analyse(method: str, x: FloatArray, rate_hz: float, params: DnParams, band_hz: float) -> DnResult:
+    """One channel's DN in a worker process."""
+    return _method(method)(x, rate_hz, params, band_hz)

@@ -125,3 +125,27 @@ def test_custom_window_and_hop() -> None:
     block = {c.name: oracle(0.0, 6.0) for c in config.channels}
     updates = monitor.push(block)
     assert [u.time for u in updates] == pytest.approx([4.0, 4.5, 5.0, 5.5, 6.0])
+
+
+def test_channels_analysed_in_worker_processes_read_what_one_process_reads() -> None:
+    """workers=2 (the monitor node's default) gives every channel's DN, reason and status unchanged."""
+    config = dataclasses.replace(load_config("hs77"), window_s=4.0, hop_s=2.0)
+    names = [c.name for c in config.channels]
+    rng = np.random.default_rng(3)
+    t = np.arange(round(8.0 * config.source_rate_hz)) / config.source_rate_hz
+    block = {name: np.cos(2 * np.pi * (1.3 + k) * t + 0.1 * k * np.sin(4 * np.pi * (1.3 + k) * t))
+             + 0.02 * rng.normal(size=t.size) for k, name in enumerate(names[1:])}  # the first one missing
+    single, parallel = Monitor(config), Monitor(config, workers=2)
+    try:
+        one, two = single.push(block), parallel.push(block)
+    finally:
+        parallel.close()
+    assert len(one) == len(two) == 3
+    for a, b in zip(one, two, strict=True):
+        assert repr(a.cdn.value) == repr(b.cdn.value) and a.levels == b.levels
+        for name in names:
+            x, y = a.channels[name], b.channels[name]
+            assert repr((x.value, x.valid, x.reason, x.status)) == repr((y.value, y.valid, y.reason, y.status)), name
+    assert not two[0].channels[names[0]].valid and any(u.channels[names[1]].valid for u in two)
+    with pytest.raises(ValueError, match="workers"):
+        Monitor(config, workers=0)
