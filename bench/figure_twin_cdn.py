@@ -17,7 +17,8 @@ largest CDN, windows at or above WARNING per model and method; largest
 |CDN nonlinear - CDN twin| per method), writes bench/results/twin_cdn.json
 and docs/figures/cdn_twin_random_track.png.  Takes a few minutes (the
 packaged method rank-tests random windows against surrogates); progress on
-stderr.  ``python bench/figure_twin_cdn.py [--panels hs77,ls20]``.
+stderr.  ``python bench/figure_twin_cdn.py [--panels hs77,ls20]`` (the file and
+figure then hold only those panels).
 """
 
 from __future__ import annotations
