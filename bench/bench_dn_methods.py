@@ -16,7 +16,10 @@ Cases:
 
 - real time: wall ms per update of the packaged hs77 channels (8 s windows,
   1 s hop, an 80 m / 1 mm harmonic in both directions so that no channel is
-  quiet) with the plain and the packaged method, against half a hop.
+  quiet; and German low at 300 km/h) with the plain and the packaged method,
+  the latter also with the channels in 2 worker processes (the monitor
+  node's default), against half a hop; the first update (workers starting)
+  is not counted.
 
 - false alarms across speeds: plain, bandlimit and the packaged method on
   hs77 German low at 100, 200, 300 km/h and German high at 100, 150,
@@ -179,16 +182,16 @@ def realtime(hops: int = 8) -> dict[str, object]:
     series = channel_series(config, result)
     out: dict[str, object] = {"plain_loop_ms_before": plain_loop_ms(), "hops": hops,
                               "half_hop_ms": 500.0 * config.hop_s, "channels": len(config.channels)}
-    for method in ("plain", config.method):
-        updates = Monitor(dataclasses.replace(config, method=method)).push(series)
-        out[method] = {"wall_ms_median": 1e3 * float(np.median([u.compute_s for u in updates])),
-                       "wall_ms_max": 1e3 * float(np.max([u.compute_s for u in updates]))}
     random = vehicle_series("hs77", 300.0, ("vertical",))
-    for method in ("plain", config.method):
-        updates = Monitor(dataclasses.replace(config, method=method)).push(random)
-        out[f"{method}, German low 300 km/h"] = {
-            "wall_ms_median": 1e3 * float(np.median([u.compute_s for u in updates])),
-            "wall_ms_max": 1e3 * float(np.max([u.compute_s for u in updates]))}
+    for track, data in (("", series), (", German low 300 km/h", random)):
+        for method, workers in (("plain", 1), (config.method, 1), (config.method, 2)):
+            monitor = Monitor(dataclasses.replace(config, method=method), workers=workers)
+            monitor.push({k: v[:config.window_samples] for k, v in data.items()})  # workers started and warm
+            walls = [u.compute_s for u in monitor.push({k: v[config.window_samples:] for k, v in data.items()})]
+            monitor.close()
+            label = method + (f", {workers} workers" if workers > 1 else "") + track
+            out[label] = {"wall_ms_median": 1e3 * float(np.median(walls)), "wall_ms_max": 1e3 * float(np.max(walls)),
+                          "updates": len(walls)}
     out["plain_loop_ms_after"] = plain_loop_ms()
     print(json.dumps(out, indent=1))
     return out

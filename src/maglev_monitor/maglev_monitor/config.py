@@ -180,6 +180,8 @@ def _dn_params(node: _Node) -> DnParams:
         values[f.name] = node.number(f.name, f.default, integer=integer, minimum=0)
     if values["surrogate_quantile"] > 1:
         node.fail("surrogate_quantile", f"must be at most 1, got {values['surrogate_quantile']}")
+    if values["surrogate_persist"] < 1:
+        node.fail("surrogate_persist", f"must be at least 1 (window), got {values['surrogate_persist']}")
     node.done()
     return DnParams(**values)
 

@@ -60,6 +60,8 @@ class DnParams:
     surrogate_quantile: float = 0.95  #: a DN above this quantile of the surrogates' is significant
     surrogate_gate: float = 0.05  #: DNs at or below this are not tested (no alarm possible; saves the cost)
     periodic_min: float = 0.95  #: method periodic: windows this periodic keep their DN without a surrogate test
+    #: method surrogate, in the rolling monitor: a channel's pass counts once it has passed this many windows in a row
+    surrogate_persist: int = 1
 
 
 @dataclass(frozen=True)
@@ -97,6 +99,7 @@ class DnResult:
     imfs: tuple[ImfDn, ...] = field(default_factory=tuple)
     status: str = VALID
     raw: float = float("nan")  #: DN before any significance gate (NaN when not valid)
+    significant: bool = False  #: passed the surrogate test (its DN is above the surrogates')
 
     @classmethod
     def invalid(cls, reason: str, status: str = "") -> DnResult:

@@ -206,7 +206,8 @@ class DnMethod:
             return result
         level = float(np.quantile(values, params.surrogate_quantile))
         if result.value > level:
-            return dataclasses.replace(result, reason=_join(result.reason, f"surrogate level {level:.3f}"))
+            return dataclasses.replace(result, significant=True,
+                                       reason=_join(result.reason, f"surrogate level {level:.3f}"))
         return dataclasses.replace(result, value=0.0, status=NOT_SIGNIFICANT, reason=_join(
             result.reason, f"not significant: DN {result.value:.3f} <= surrogate level {level:.3f} "
                            f"({params.surrogate_quantile:g} quantile of {len(values)})"))

@@ -14,6 +14,7 @@ update finishes within its hop); the results are the same as in one process.
 
 from __future__ import annotations
 
+import dataclasses
 import multiprocessing
 import signal
 import time as _time
@@ -31,7 +32,7 @@ from .alarm import AlarmEvent, AlarmStateMachine, Level
 from .cdn import CdnResult, combine
 from .config import MonitorConfig, load_config
 from .critical import FloatArray
-from .dn import DnParams, DnResult, check_window
+from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window
 from .methods import DnMethod
 
 #: Source name of the CDN in alarm events and level maps.
@@ -112,6 +113,7 @@ class Monitor:
         self._alarms = {s: AlarmStateMachine(s, self.config.alarm) for s in sources}
         self.samples_seen = 0
         self.method = DnMethod(self.config.method)
+        self._passes_in_a_row = dict.fromkeys(self._buffers, 0)
 
     @property
     def levels(self) -> dict[str, Level]:
@@ -176,7 +178,22 @@ class Monitor:
             analysed = {name: future.result() for name, future in futures.items()}
         else:
             analysed = {name: self.method(*job[1:]) for name, job in jobs.items()}
-        return {c.name: results.get(c.name) or analysed[c.name] for c in self.config.channels}
+        return {c.name: self._persistent(c.name, results.get(c.name) or analysed[c.name])
+                for c in self.config.channels}
+
+    def _persistent(self, name: str, result: DnResult) -> DnResult:
+        """``result``, unless it passed the surrogate test for fewer windows in a row than ``surrogate_persist``.
+
+        Under the linear null hypothesis each tested window passes by chance
+        (p = 0.05 for the rank test of 19 surrogates); a nonlinear vibration
+        lasts, and with overlapping windows passes window after window.
+        """
+        passes = self._passes_in_a_row[name] = self._passes_in_a_row[name] + 1 if result.significant else 0
+        needed = self.config.dn.surrogate_persist
+        if not result.significant or passes >= needed:
+            return result
+        return dataclasses.replace(result, value=0.0, status=NOT_SIGNIFICANT, significant=False, reason=(
+            f"{result.reason}; not yet significant: passed {passes} window(s) in a row of the {needed} needed"))
 
     def _executor(self) -> Executor:
         if self._pool is None:

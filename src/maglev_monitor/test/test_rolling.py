@@ -149,3 +149,29 @@ def test_channels_analysed_in_worker_processes_read_what_one_process_reads() -> 
     assert not two[0].channels[names[0]].valid and any(u.channels[names[1]].valid for u in two)
     with pytest.raises(ValueError, match="workers"):
         Monitor(config, workers=0)
+
+
+def test_a_surrogate_pass_counts_from_the_second_window_in_a_row() -> None:
+    """With surrogate_persist 2 a channel's first passing window reads 0 (not significant, with the reason);
+    the next passing one reads its DN; a failed or invalid window starts the count again."""
+    from maglev_monitor.dn import NOT_SIGNIFICANT, VALID, DnResult
+
+    config = dataclasses.replace(CONFIG, window_s=2.0, hop_s=1.0,
+                                 dn=dataclasses.replace(CONFIG.dn, surrogate_persist=2))
+    monitor = Monitor(config)
+    verdicts = iter([True, True, False, True, True, True])  # per update, the same for every channel
+
+    def method(x, fs, params, band_hz=0.0):
+        return DnResult(0.3, True, "surrogate level 0.2", significant=next(verdicts_per_update), raw=0.3)
+
+    names = [c.name for c in config.channels]
+    monitor.method = method
+    values = []
+    for verdict in verdicts:
+        verdicts_per_update = iter([verdict] * len(names))
+        (update,) = monitor.push(dict.fromkeys(names, oracle(0.05, config.window_s if not values else 1.0)))
+        dn = update.channels[names[0]]
+        values.append((dn.value, dn.status))
+    assert values == [(0.0, NOT_SIGNIFICANT), (0.3, VALID), (0.3, VALID), (0.0, NOT_SIGNIFICANT), (0.3, VALID),
+                      (0.3, VALID)]
+    assert load_config("hs77").dn.surrogate_persist == 2 == load_config("ls20").dn.surrogate_persist

@@ -42,6 +42,7 @@ dn:
   surrogate_quantile: 1.0
   surrogate_gate: 0.1      # the warning threshold: a lower DN raises no alarm and is not tested
   periodic_min: 0.95       # windows repeating after whole periods with this correlation keep their DN
+  surrogate_persist: 2     # a pass counts from the second window in a row (a chance pass, p = 0.05, rarely repeats)
 
 alarm:
   warning: 0.1      # NORMAL <= 0.1 < WARNING
