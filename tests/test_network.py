@@ -263,13 +263,21 @@ def test_a_parameter_of_the_wrong_type_is_a_clear_start_up_error() -> None:
     assert code == 2 and "duration" in output and "decimal point" in output and "Traceback" not in output, output
 
 
+def late_since(report: DiagnosticArray) -> int:
+    """The first step of the window a simulator report counts late voltages over (-1: none)."""
+    return next((int(kv.value) for status in report.status for kv in status.values
+                 if kv.key == "late_since_step"), -1)
+
+
 def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(start, ros: RosTestNode,
                                                                                 tmp_path: Path) -> None:
     """One control point answers each frame only when the next one comes: 1 voltage in 20 is late, always.
 
     Its answer then always misses its period (the simulator holds the one before: a step of delay,
-    which the loop tolerates), whatever the machine's speed, so /diagnostics must warn with the rate.
-    The guideway is smooth: on a slow machine more voltages are late, and that must not end the run.
+    which the loop tolerates), whatever the machine's speed, so the first report that is not OK, or
+    that counts over steps all past the lockstep start, must warn with the rate and count at least
+    that point's late voltages (5 % past the start). A machine the capacity line says is short of
+    the rate holds many more, which can cost levitation: that report is then the ERROR naming it.
     """
     smooth = tmp_path / "ls20_smooth.yaml"
     smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 60.0\n")
@@ -300,14 +308,24 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
         others = ",".join(p.name for p in layout if p.id != late_point.id)
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
         line = simulator.wait_for_line(r"real-time capacity: .*")
-        assert re.search(rf"takes [\d.]+ ms of the 1 ms period at 1000 Hz \([\d.]+x real time over "
-                         rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
-                         line.string), line.string
-        warning = diagnostics.wait_for(lambda d: any(
-            s.level == s.WARN and "of voltages late over the last second at 1000 Hz" in s.message
-            for s in d.status), timeout=30)
-        values = {kv.key: kv.value for kv in warning.status[0].values}
-        assert float(values["late_last_second"]) >= 0.05 - 1e-3 and values["control_rate_hz"] == "1000"
+        capacity = re.search(rf"takes [\d.]+ ms of the 1 ms period at 1000 Hz \([\d.]+x real time over "
+                             rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
+                             line.string)
+        assert capacity, line.string
+        report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
+                                      or late_since(d) >= CALIBRATION, timeout=30)
+        status = report.status[0]
+        values = {kv.key: kv.value for kv in status.values}
+        since, step = int(values["late_since_step"]), int(values["step"])
+        tardy_steps = step - max(since, CALIBRATION) - 2  # the tardy point's late voltages in the window
+        assert float(values["late_last_second"]) >= tardy_steps / (len(layout) * (step - since)), values
+        assert values["control_rate_hz"] == "1000"
+        if status.level == status.ERROR and capacity.group(1) != "can":
+            # a machine short of the rate holds many voltages a step too long: the vehicle may fall
+            assert re.match(r"(levitation_lost|contact) at t = ", status.message), status.message
+        else:
+            assert status.level == status.WARN, status.message
+            assert "of voltages late over the last second at 1000 Hz" in status.message, status.message
         assert simulator.stop(signal.SIGINT) == 0
     finally:
         tardy.close()

@@ -636,6 +636,7 @@ class SimulatorNode(Node):
         if self.frame is None:
             return  # not started: frame 0 waits for its readers, and so do the reports
         faulted = [self.names[k] for k in np.flatnonzero(self.faulted)]
+        late_since_step = self.late_window[0]
         late_share = self._late_share_since_last_report()
         level, message = DiagnosticStatus.OK, "running"
         if self.sim.events:
@@ -653,6 +654,7 @@ class SimulatorNode(Node):
         values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
                   "real_time_factor": f"{self.real_time_factor():.4f}", "faulted": ",".join(faulted),
                   "control_rate_hz": f"{1.0 / self.sim.control_period:g}", "late_last_second": f"{late_share:.4f}",
+                  "late_since_step": late_since_step,
                   **self.book.counts, **(self.guideway_counts if self.guideway_node else {}),
                   **{f"published {topic}": count for topic, count in publish_counts(self.counted).items()}}
         self.diagnostics_publisher.publish(DiagnosticArray(
