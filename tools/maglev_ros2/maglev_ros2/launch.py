@@ -23,7 +23,7 @@ from typing import TextIO
 
 from maglev_ros2 import launch_file
 from maglev_ros2.packages import LookupError_, package_share
-from maglev_ros2.processes import child_environment, stop
+from maglev_ros2.processes import child_environment, ending_with_parent, stop
 
 _print_lock = threading.Lock()
 
@@ -103,6 +103,7 @@ class _Process:
             stderr=subprocess.PIPE,
             text=True,
             bufsize=1,
+            preexec_fn=ending_with_parent(),
         )
         self.threads = [
             threading.Thread(

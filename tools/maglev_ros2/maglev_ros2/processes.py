@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import ctypes
 import os
 import signal
 import subprocess
-from collections.abc import Sequence
+import sys
+from collections.abc import Callable, Sequence
 
 # launch's defaults: SIGINT, then SIGTERM after 5 s, then SIGKILL.
 SIGINT_TIMEOUT = 5.0
@@ -19,6 +21,29 @@ def child_environment(extra: dict[str, str] | None = None) -> dict[str, str]:
     env.setdefault("RCUTILS_LOGGING_BUFFERED_STREAM", "0")
     env.update(extra or {})
     return env
+
+
+PR_SET_PDEATHSIG = 1  # prctl(2): the signal a child gets when its parent dies
+
+
+def ending_with_parent() -> Callable[[], None] | None:
+    """A ``preexec_fn`` that has the child sent SIGTERM should this process die (Linux).
+
+    A front killed with SIGKILL (a hung stop escalated, ``kill -9``) cannot
+    forward anything: without this its node lived on, unseen, still on the
+    network. SIGTERM, not SIGKILL, so a recorder still closes its bag.
+    """
+    if not sys.platform.startswith("linux"):
+        return None
+    libc = ctypes.CDLL(None, use_errno=True)  # loaded before the fork: the child only calls it
+    parent = os.getpid()
+
+    def prepare() -> None:
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+        if os.getppid() != parent:  # the parent died before prctl took effect
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    return prepare
 
 
 def exit_status(returncode: int) -> int:
@@ -45,7 +70,7 @@ def stop(process: subprocess.Popen, first_signal: int = signal.SIGINT) -> int:
 
 def run_forwarding_signals(command: Sequence[str]) -> int:
     """Run ``command`` in the foreground; SIGINT/SIGTERM go to it; return its status."""
-    process = subprocess.Popen(list(command), env=child_environment())
+    process = subprocess.Popen(list(command), env=child_environment(), preexec_fn=ending_with_parent())
 
     def forward(signum: int, _frame: object) -> None:
         if process.poll() is None:
