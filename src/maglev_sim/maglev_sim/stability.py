@@ -106,6 +106,18 @@ def _zero_order_hold(a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.ndarray
     return ex[:size, :size], ex[:size, size:]
 
 
+def _free_beam_matrix(beam) -> np.ndarray:
+    """d[q, qd]/dt of the unforced beam, read off ``Guideway.modal_acceleration``: one law, not two."""
+    shape, nb = beam.q.shape, beam.q.size
+    zero, unit = np.zeros(shape), np.eye(nb)
+    matrix = np.zeros((2 * nb, 2 * nb))
+    matrix[:nb, nb:] = unit
+    for k in range(nb):
+        matrix[nb:, k] = beam.modal_acceleration(unit[k].reshape(shape), zero, zero).ravel()
+        matrix[nb:, nb + k] = beam.modal_acceleration(zero, unit[k].reshape(shape), zero).ravel()
+    return matrix
+
+
 def _staggered_plant(sim, a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
     """(Phi, Gamma) of one staggered exchange step over the coupled state ``[y, q, qd]``.
 
@@ -123,11 +135,7 @@ def _staggered_plant(sim, a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.nd
     vehicle[:ny] = a[:ny]
     vehicle[ny:, ny:] = drift
     phi_vehicle, gam_vehicle = _zero_order_hold(vehicle, b, t)
-    beam = sim.guideway.beam
-    omega, zeta = beam.omega.ravel(), beam.spec.damping_ratio
-    structure = drift.copy()
-    structure[nb:, :nb] = np.diag(-omega ** 2)
-    structure[nb:, nb:] = np.diag(-2.0 * zeta * omega)
+    structure = _free_beam_matrix(sim.guideway.beam)
     phi_beam, gam_beam = _zero_order_hold(structure, np.eye(2 * nb), t)
     held_forcing = a[ny:].copy()  # the magnet forces' share of the beam rows, held over the period
     held_forcing[:, ny:] -= structure
