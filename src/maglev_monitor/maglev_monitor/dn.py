@@ -20,6 +20,7 @@ that a monitor reports the condition instead of a spurious alarm.
 
 from __future__ import annotations
 
+import logging
 import warnings
 from dataclasses import dataclass, field
 
@@ -32,6 +33,10 @@ from scipy.signal import butter, sosfiltfilt
 from .critical import FloatArray, refined_extrema, zero_crossings
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
+
+# emd logs every sift at DEBUG to a WARNING handler: the records were built
+# for nothing (about 6 % of a DN's cost).
+logging.getLogger("emd").setLevel(logging.WARNING)
 
 
 @dataclass(frozen=True)

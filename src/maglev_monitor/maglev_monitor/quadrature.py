@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from .critical import Extrema, FloatArray, refined_extrema
 
@@ -41,6 +40,42 @@ class Quadrature:
     iterations: int  #: normalisation passes used
 
 
+def _end_slope(h0: float, h1: float, m0: float, m1: float) -> float:
+    """SciPy's one-sided three-point end slope, kept shape-preserving."""
+    slope = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if slope * m0 <= 0:
+        return 0.0
+    if m0 * m1 < 0 and abs(slope) > 3 * abs(m0):
+        return 3 * m0
+    return slope
+
+
+def pchip(t: FloatArray, v: FloatArray, at: FloatArray) -> FloatArray:
+    """SciPy's ``PchipInterpolator(t, v)(at)`` (to rounding), without its per-call overhead.
+
+    The envelope is fitted up to ten times per IMF and window; SciPy's input
+    checks and piecewise-polynomial set-up cost more than the arithmetic at
+    these sizes (a few hundred knots). Slopes are Fritsch-Butland's weighted
+    harmonic means, zero where the data turn.
+    """
+    h = np.diff(t)
+    if t.size < 3 or np.any(h <= 0):
+        raise QuadratureError("envelope knots must be at least 3 and strictly increasing")
+    delta = np.diff(v) / h
+    d = np.empty(t.size)
+    w1, w2 = 2 * h[1:] + h[:-1], h[1:] + 2 * h[:-1]
+    turning = (np.sign(delta[1:]) != np.sign(delta[:-1])) | (delta[1:] == 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        d[1:-1] = np.where(turning, 0.0, (w1 + w2) / (w1 / delta[:-1] + w2 / delta[1:]))
+    d[0] = _end_slope(float(h[0]), float(h[1]), float(delta[0]), float(delta[1]))
+    d[-1] = _end_slope(float(h[-1]), float(h[-2]), float(delta[-1]), float(delta[-2]))
+    c3 = (d[:-1] + d[1:] - 2 * delta) / h ** 2
+    c2 = (3 * delta - 2 * d[:-1] - d[1:]) / h
+    k = np.clip(np.searchsorted(t, at, side="right") - 1, 0, h.size - 1)
+    s = at - t[k]
+    return ((c3[k] * s + c2[k]) * s + d[k]) * s + v[k]
+
+
 def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
     """Monotone cubic (PCHIP) interpolant through |extrema|, mirrored about the end extrema.
 
@@ -56,7 +91,7 @@ def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
     t, v = ext.times, np.abs(ext.values)
     t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
     v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
-    env = PchipInterpolator(t_all, v_all)(np.arange(x.size, dtype=float))
+    env = pchip(t_all, v_all, np.arange(x.size, dtype=float))
     floor = 1e-3 * float(v.max())
     return np.maximum(env, np.maximum(np.abs(x), floor))
 

@@ -6,10 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.interpolate import PchipInterpolator
 
 from maglev_monitor.dn import DnParams, dn_stage, signal_dn
 from maglev_monitor.gzc import generalized_zero_crossing
-from maglev_monitor.quadrature import direct_quadrature
+from maglev_monitor.quadrature import QuadratureError, direct_quadrature, pchip
 
 FS = 200.0
 F0 = 5.13  # deliberately not commensurate with the sample rate
@@ -44,6 +45,22 @@ def test_dn_stage_with_analytic_frequency(e: float) -> None:
     ones = np.ones_like(t)
     value = dn_stage(freq, ones, ones * F0, ones)
     assert value == pytest.approx(np.sqrt(2.0) * e, rel=0.005)
+
+
+@pytest.mark.parametrize("shape", ["random", "positive", "plateaus", "rounded"])
+def test_envelope_pchip_equals_scipys_monotone_interpolant(shape: str) -> None:
+    """Turning points, flat stretches, both ends, extrapolation: SciPy's values to rounding."""
+    rng = np.random.default_rng(len(shape))
+    for n in (3, 4, 17, 250):
+        t = np.cumsum(rng.uniform(0.1, 5.0, n))
+        v = {"random": rng.normal(size=n), "positive": np.abs(rng.normal(size=n)),
+             "plateaus": np.repeat(rng.normal(size=(n + 2) // 3), 3)[:n],
+             "rounded": np.round(rng.normal(size=n))}[shape]
+        at = np.linspace(t[0] - 2.0, t[-1] + 2.0, 700)
+        expected = PchipInterpolator(t, v)(at)
+        assert np.max(np.abs(pchip(t, v, at) - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
+    with pytest.raises(QuadratureError, match="strictly increasing"):
+        pchip(np.array([0.0, 1.0, 1.0]), np.ones(3), at)
 
 
 @pytest.mark.parametrize("e", [0.05, 0.2])
@@ -96,12 +113,13 @@ def test_deviation_cap_bounds_a_window_whose_imf_holds_two_components_in_turn() 
     """hs77 bogie acceleration, 4 s after leaving an irregular section: a 1 Hz wave dying out, then 11 Hz ripple.
 
     Where one gives way to the other the direct-quadrature amplitude is 500
-    times the local mean amplitude; uncapped, those samples alone read DN 79.
+    times the local mean amplitude; uncapped, those samples alone read DN 9 to 80 (which, hangs
+    on rounding: a relative change of 1e-15 in the envelope moves it), capped it is steady.
     """
     x = np.load(Path(__file__).parent / "data" / "bogie_vertical_section_exit.npy")
     capped, uncapped = signal_dn(x, 200.0), signal_dn(x, 200.0, DnParams(deviation_cap=0.0))
     assert capped.valid and 0.2 < capped.value < 1.0
-    assert uncapped.value > 10.0
+    assert uncapped.value > 5.0
 
 
 def test_dn_stage_cap_limits_single_samples_only() -> None:
