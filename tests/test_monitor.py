@@ -36,6 +36,7 @@ from maglev_msgs.msg import (
     ControlPoint,
     DnArray,
     RideComfort,
+    SimulationEvent,
     VehicleLayout,
 )
 
@@ -236,6 +237,44 @@ def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, t
     assert monitor.wait(timeout=10) == 2
     assert "channel 'bogie_vertical_accel' (body_accelerations vertical of body 'bogie9'): no body 'bogie9'" \
         in monitor.output
+
+
+def test_gap_margin_is_critical_on_the_alarm_topic_before_levitation_is_lost(start, listener, tmp_path: Path) -> None:
+    """10 m / 2 mm at 600 km/h lifts a magnet off at 0.40 s, long before a CDN window is full.
+
+    The monitor raises the gap margin from the gaps in the batched force messages: over DDS it raises
+    exactly the level changes of the in-process run (lockstep is bit-identical), CRITICAL 21 ms before.
+    """
+    from maglev_monitor.config import load_config
+    from maglev_monitor.sweep import run_gap_alarms
+    from maglev_sim.runner import run
+    from maglev_sim.scenario import load_scenario
+
+    scenario = harmonic_scenario(tmp_path, 10.0, 0.002)
+    expected = [(a.stamp_ns, a.event.level, a.event.previous) for a in
+                run_gap_alarms(load_config("hs77"), run(load_scenario(scenario)))]
+    assert [level for _, level, _ in expected][-1] == CRITICAL
+    alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
+    events = listener.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
+    monitor = start(*monitor_command())
+    monitor.wait_for_line("monitor ready")
+    simulator = start(*simulator_command(str(scenario), DURATION))
+    monitor.wait_for_line(r"analysing vibration data from step 0", timeout=60)
+    for k in range(2):
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
+    assert simulator.wait(timeout=90) == 0, simulator.output
+    lost = events.wait_for(lambda e: e.kind == SimulationEvent.CONTACT, timeout=10)  # contact or lost levitation
+    alarms.wait_for(lambda a: a.source == "gap_margin" and a.level == CRITICAL, timeout=30)
+    raised = [a for a in alarms.snapshot() if a.source == "gap_margin"]
+    assert [(stamp_of(a), a.level, a.previous_level) for a in raised] == expected
+    critical = raised[-1]
+    assert stamp_of(critical) < stamp_of(lost) and critical.threshold == pytest.approx(0.75)
+    assert critical.components_over_threshold and "close to contact" in critical.text
+    monitor.wait_for_line(r"\[ERROR\].*gap_margin rose to CRITICAL: gap margin 0\.\d+ > 0\.75: cp\d+")
+
+
+def stamp_of(message) -> int:
+    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
 
 
 def test_window_longer_than_allowed_is_a_startup_error(start) -> None:

@@ -28,6 +28,9 @@ from .dn import DnParams
 from .methods import DEFAULT_METHOD, method_problem
 
 DEFAULT_VEHICLE = "hs77"
+CDN_THRESHOLDS = AlarmThresholds()
+#: Gap excursion |gap - nominal| / nominal: WARNING past half the nominal gap, CRITICAL past three quarters.
+GAP_THRESHOLDS = AlarmThresholds(warning=0.5, critical=0.75, hysteresis=0.05)
 #: Packaged configurations, one per vehicle model, named after it (config/<vehicle>.yaml).
 PACKAGED_DIR = "config"
 
@@ -88,6 +91,14 @@ class CdnConfig:
 
 
 @dataclass(frozen=True)
+class GapMarginConfig:
+    """The gap-margin alarm (maglev_monitor.gap_margin): thresholds on the gap excursion, and its hold."""
+
+    thresholds: AlarmThresholds = GAP_THRESHOLDS
+    hold_s: float = 1.0  #: a level is left only once the excursion has stayed below its exit this long
+
+
+@dataclass(frozen=True)
 class MonitorConfig:
     """Validated monitor configuration."""
 
@@ -100,6 +111,7 @@ class MonitorConfig:
     alarm: AlarmThresholds
     dn: DnParams
     method: str = DEFAULT_METHOD  #: DN method (see maglev_monitor.methods)
+    gap_margin: GapMarginConfig = GapMarginConfig()
 
     @property
     def window_samples(self) -> int:
@@ -194,8 +206,7 @@ def _method(node: _Node) -> str:
     return method
 
 
-def _alarm(node: _Node) -> AlarmThresholds:
-    defaults = AlarmThresholds()
+def _alarm(node: _Node, defaults: AlarmThresholds = CDN_THRESHOLDS) -> AlarmThresholds:
     args = {k: node.number(k, getattr(defaults, k), minimum=0)
             for k in ("warning", "critical", "hysteresis")}
     node.done()
@@ -204,6 +215,11 @@ def _alarm(node: _Node) -> AlarmThresholds:
     except ValueError as exc:
         node.fail("", str(exc))
         raise
+
+
+def _gap_margin(node: _Node) -> GapMarginConfig:
+    hold = node.number("hold_s", GapMarginConfig.hold_s, minimum=0)
+    return GapMarginConfig(_alarm(node, GAP_THRESHOLDS), hold)
 
 
 def _choice(node: _Node, key: str, choices: tuple[str, ...], default: Any = dataclasses.MISSING) -> str:
@@ -310,6 +326,7 @@ def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
         alarm=_alarm(root.child("alarm", {})),
         dn=_dn_params(root.child("dn", {})),
         method=_method(root),
+        gap_margin=_gap_margin(root.child("gap_margin", {})),
     )
     root.done()
     return config

@@ -30,7 +30,7 @@ def stamp_ns(header) -> int:
 
 def layout_of(message) -> Layout:
     """What the monitor needs of a ``VehicleLayout`` message."""
-    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body)
+    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body, p.nominal_gap)
                    for p in message.control_points)
     return Layout(message.vehicle, message.control_period, points)
 

@@ -58,7 +58,8 @@ from .alarm import AlarmEvent, Level
 from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
-from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of
+from .gap_margin import GapAlarm, gap_margin_of
+from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of, rows, sample_stamps_ns, samples_in
 from .methods import method_problem
 from .rolling import CDN_SOURCE
 from .sources import SourceError
@@ -186,7 +187,8 @@ class MonitorNode(Node):
             config = self.config or self._config_for(layout.vehicle)
             self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value),
                                         self._workers())
-        except (StartupError, SourceError) as error:
+            self.gap_margin = gap_margin_of(layout, config.gap_margin)
+        except (StartupError, SourceError, ValueError) as error:
             self._fatal(str(error))
             return
         self.config, self.started_levels, self.receiving = config, False, False
@@ -242,6 +244,25 @@ class MonitorNode(Node):
             self.latency_s.append(time.monotonic() - arrived)
         if kind == ACCELERATIONS:
             self._publish_comfort(message)
+        else:
+            self._watch_gaps(message)
+
+    def _watch_gaps(self, message: MagnetForces) -> None:
+        """The gap-margin alarm, sample by sample (a force message without gaps is from an older simulator)."""
+        if not len(message.gap):
+            return
+        samples = samples_in(message)
+        for alarm in self.gap_margin.push(message.step, sample_stamps_ns(message, samples),
+                                          rows(message.gap, samples)):
+            self._announce_gap(alarm)
+
+    def _announce_gap(self, alarm: GapAlarm) -> None:
+        event = alarm.event
+        self.alarm_publisher.publish(CdnAlarm(
+            header=ros_header(alarm.stamp_ns, self.stream.layout.vehicle), source=event.source,
+            level=int(event.level), previous_level=int(event.previous), value=event.value,
+            threshold=alarm.threshold, components_over_threshold=list(alarm.control_points), text=event.text))
+        self._log(event, f"(at t = {alarm.stamp_ns * 1e-9:.3f} s of simulated time)")
 
     def _fatal(self, text: str) -> None:
         """A configuration that does not fit the vehicle: say which channel, report, stop (status 2)."""
@@ -304,11 +325,10 @@ class MonitorNode(Node):
             header=header, source=ALARM_SOURCE_CDN if event.source == CDN_SOURCE else event.source,
             level=int(event.level), previous_level=int(event.previous), value=event.value,
             threshold=threshold_crossed(config, event), components_over_threshold=over, text=event.text))
-        self._log(event, item.stamp_ns * 1e-9)
+        end = item.stamp_ns * 1e-9 + 1.0 / self.config.source_rate_hz  # the last sample's period ends here
+        self._log(event, f"(window {end - self.config.window_s:.1f}-{end:.1f} s of simulated time)")
 
-    def _log(self, event: AlarmEvent, stamp_s: float) -> None:
-        end = stamp_s + 1.0 / self.config.source_rate_hz  # the last sample's period ends here
-        where = f"(window {end - self.config.window_s:.1f}-{end:.1f} s of simulated time)"
+    def _log(self, event: AlarmEvent, where: str) -> None:
         logger = self.get_logger()
         if event.level == event.previous:
             logger.info(f"{event.text} {where}")

@@ -14,6 +14,7 @@ same signal for a channel.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -40,6 +41,7 @@ class ControlPointInfo:
     name: str
     kind: str  #: 'levitation' | 'guidance'
     body: str
+    nominal_gap: float = math.nan  #: m (the gap-margin alarm's reference)
 
 
 @dataclass(frozen=True)

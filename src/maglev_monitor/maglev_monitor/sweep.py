@@ -79,6 +79,7 @@ import yaml
 
 from .comfort import comfort_band, record_comfort
 from .config import ConfigError, MonitorConfig, load_config, with_timing
+from .gap_margin import GapAlarm, gap_margin_of
 from .methods import method_problem
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
@@ -244,13 +245,26 @@ def _body_kinds(names: Sequence[str]) -> list[str]:
     return [body_kind(n) for n in names]
 
 
+def layout_of_run(config: MonitorConfig, result) -> Layout:
+    """An in-process run's vehicle layout as the monitor sees it (what the layout message carries)."""
+    return Layout(result.scenario.model.name, 1.0 / config.source_rate_hz, tuple(
+        ControlPointInfo(c["id"], c["name"], c["kind"], c["body"], c["nominal_gap"]) for c in result.layout))
+
+
+def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
+    """The gap-margin level changes of an in-process run, as the node raises them from its messages."""
+    margin = gap_margin_of(layout_of_run(config, result), config.gap_margin)
+    gaps = result.series["gap"]
+    stamps = np.rint(np.arange(gaps.shape[0]) * 1e9 / config.source_rate_hz).astype(np.int64)
+    return margin.push(0, stamps, gaps)
+
+
 def channel_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
     """Each configured channel's samples from a run's series (same bindings as the node)."""
     series, steps = result.series, int(round(result.scenario.settings.duration * config.source_rate_hz))
     needs_kinds = any(c.source.select == "kind" and c.source.topic == "body_accelerations" for c in config.channels)
     kinds = _body_kinds(result.bodies) if needs_kinds else [""] * len(result.bodies)
-    layout = Layout(result.scenario.model.name, 1.0 / config.source_rate_hz, tuple(
-        ControlPointInfo(c["id"], c["name"], c["kind"], c["body"]) for c in result.layout))
+    layout = layout_of_run(config, result)
     accel = read_accelerations(bind_accelerations(config, result.bodies, kinds),
                                series["body_accel_z"][:steps], series["body_accel_y"][:steps])
     force = read_forces(bind_forces(config, layout, [c["id"] for c in result.layout]), series["force"][:steps])

@@ -1,4 +1,4 @@
-# Magnet force at every control point, sample_count consecutive control
+# Magnet force and air gap at every control point, sample_count consecutive control
 # periods in one message (batched like BodyAccelerations).
 
 std_msgs/Header header       # stamp: simulation time of the first sample
@@ -7,3 +7,5 @@ uint32 sample_count          # samples in this message (0 in bags from before ba
 float64 sample_period        # s between samples (the control period)
 uint16[] control_point_ids
 float64[] force              # N, attractive force along the gap direction: sample_count rows, row-major
+float64[] gap                # m, air gap as sent to the controllers, same rows (read by the monitor's
+                             # gap-margin alarm; empty in bags from before it)
