@@ -116,5 +116,7 @@ def test_offline_timeline_of_a_recorded_network_equals_the_live_cdn_status(start
     assert report["time_per_level_s"]["CRITICAL"] >= HOP
     cdn_changes = [(c["from"], c["to"]) for c in report["alarm_changes"] if c["source"] == "CDN"]
     assert cdn_changes[0] == ("NORMAL", "CRITICAL")
+    # the gaps recorded with the forces, read as the live monitor reads them: a 140 m wave the magnets follow
+    assert report["gap_margin"]["changes"] == [] and 0.001 < report["gap_margin"]["largest_excursion"] < 0.5
     for name in ("gaps.png", "currents.png", "accelerations.png", "dn_components.png", "cdn.png"):
         assert (out / name).stat().st_size > 5000, name

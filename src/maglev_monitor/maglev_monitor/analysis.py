@@ -59,6 +59,7 @@ from .alarm import AlarmEvent, Level
 from .comfort import COMFORT_BANDS, WD, WK, ComfortValues, record_comfort, running_rms, sperling_rating, weighted
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
+from .gap_margin import GapAlarm, GapMargin, gap_margin_of
 from .guideway_figure import plot_guideway
 from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
 from .methods import method_problem
@@ -137,6 +138,8 @@ class Analysis:
     counters: dict[str, int]
     live: list[LiveStatus] | None  #: None: not recorded
     later_runs: bool  #: the bag holds more than one layout (only the first run was analysed)
+    gap_margin: GapMargin | None = None  #: None: the bag's force messages carry no gaps
+    gap_alarms: tuple[GapAlarm, ...] = ()
 
     @property
     def components(self) -> list[str]:
@@ -158,6 +161,9 @@ class BagAnalyzer:
         self.body_kinds: tuple[str, ...] = ()
         self.live: list[LiveStatus] = []
         self.later_runs = False
+        self.gap_margin: GapMargin | None = None
+        self.gap_alarms: list[GapAlarm] = []
+        self.gaps_seen = False
 
     def _load(self, name: str) -> MonitorConfig:
         problem = method_problem(self.method) if self.method else ""
@@ -210,6 +216,7 @@ class BagAnalyzer:
         self.config_name = self.config_name or layout.vehicle
         try:
             self.stream = StreamMonitor(self.config, layout)
+            self.gap_margin = gap_margin_of(layout, self.config.gap_margin)
         except SourceError as error:
             raise InputError(f"{self.bag}: {error}") from None
         for kind, queued in self.waiting:
@@ -219,6 +226,11 @@ class BagAnalyzer:
     def _feed(self, kind: str, message: Any) -> None:
         try:
             self.updates += feed(self.stream, kind, message)
+            if kind == FORCES and len(getattr(message, "gap", ())):  # as the node does (bags before it: none)
+                samples = samples_in(message)
+                self.gap_alarms += self.gap_margin.push(message.step, sample_stamps_ns(message, samples),
+                                                        rows(message.gap, samples))
+                self.gaps_seen = True
         except SourceError as error:
             raise InputError(f"{self.bag}: {error}") from None
 
@@ -231,7 +243,8 @@ class BagAnalyzer:
                              f"{self.config.window_s:g} s window: no DN / CDN to report")
         return Analysis(self.bag, self.config_name, self.config, self.stream.layout, self.updates, self.sensors,
                         self.bodies, self.body_kinds, self.stream.counters.as_dict(),
-                        self.live if live_recorded else None, self.later_runs)
+                        self.live if live_recorded else None, self.later_runs,
+                        self.gap_margin if self.gaps_seen else None, tuple(self.gap_alarms))
 
 
 def open_bag(path: Path) -> tuple[BagReader, list[str]]:
@@ -413,6 +426,10 @@ def summary(analysis: Analysis) -> dict[str, Any]:
         "live_monitor": compare_live(analysis),
         "later_runs_ignored": analysis.later_runs,
         "comfort": comfort_summary(analysis),
+        "gap_margin": None if analysis.gap_margin is None else {
+            "largest_excursion": analysis.gap_margin.largest,
+            "changes": [{**_event_record(a.stamp_ns, a.event), "control_points": list(a.control_points)}
+                        for a in analysis.gap_alarms]},
     }
 
 

@@ -56,9 +56,10 @@ class GapMargin:
     def __init__(self, names: Sequence[str], nominal: ArrayLike, config: GapMarginConfig,
                  sample_period: float) -> None:
         self.names = tuple(names)
-        self.nominal = np.asarray(nominal, dtype=float)
-        if self.nominal.shape != (len(self.names),) or not np.all(self.nominal > 0.0):
-            raise ValueError(f"gap margin needs one positive nominal gap per control point, got {self.nominal}")
+        nominal = np.asarray(nominal, dtype=float)
+        if nominal.shape != (len(self.names),):
+            raise ValueError(f"{len(self.names)} control points, {nominal.size} nominal gaps")
+        self.nominal = np.where(nominal > 0.0, nominal, np.nan)  # a point without a nominal gap is not watched
         self.machine = AlarmStateMachine(SOURCE, config.thresholds)
         self.hold = max(1, round(config.hold_s / sample_period))
         self.recent = np.zeros(self.hold - 1)  # the excursions of the last hold - 1 samples

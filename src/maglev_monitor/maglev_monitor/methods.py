@@ -37,6 +37,7 @@ countering one cause (``bench/bench_dn_methods.py`` measures them):
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable
 
 import numpy as np
 from scipy.optimize import minimize_scalar
@@ -169,6 +170,13 @@ class DnMethod:
 
     def __call__(self, x: FloatArray, fs: float, params: DnParams, band_hz: float = 0.0) -> DnResult:
         """DN of window x at fs; ``band_hz`` is the channel's band (0: none)."""
+        screened = self.screen(x, fs, params, band_hz)
+        if isinstance(screened, DnResult):
+            return screened
+        return screened.verdict(self.surrogate_dn(s, fs, screened.own) for s in screened.surrogates)
+
+    def screen(self, x: FloatArray, fs: float, params: DnParams, band_hz: float = 0.0) -> DnResult | SurrogateTest:
+        """The window's DN, or the surrogate test it still needs (whose surrogates may run elsewhere)."""
         own = self.params(params)
         raw = x
         if "bandlimit" in self.parts and 0.0 < band_hz < 0.45 * fs:
@@ -184,33 +192,56 @@ class DnMethod:
         result = signal_dn(x, fs, own, self.sift_kind)
         if "surrogate" not in self.parts or not result.valid or result.value <= params.surrogate_gate:
             return result
-        return self.significance(result, np.asarray(x, dtype=float), fs, own, params)
+        return SurrogateTest.of(result, np.asarray(x, dtype=float), own, params)
 
-    def significance(self, result: DnResult, x: FloatArray, fs: float, own: DnParams,
-                     params: DnParams) -> DnResult:
+    def surrogate_dn(self, surrogate: FloatArray, fs: float, own: DnParams) -> DnResult:
+        """The DN of one surrogate, computed exactly as the window's."""
+        return signal_dn(surrogate, fs, own, self.sift_kind)
+
+
+@dataclasses.dataclass(frozen=True)
+class SurrogateTest:
+    """A window's DN still to be tested against the DNs of its surrogates, taken in order.
+
+    The surrogates are seeded by the window's length, so a window always gets
+    the same verdict (reproducible runs, lockstep equals in-process), and they
+    are drawn up front, so their DNs may be computed in any process and order:
+    :meth:`verdict` reads them in order and stops where a sequential test does.
+    """
+
+    result: DnResult
+    surrogates: tuple[FloatArray, ...]
+    own: DnParams  #: the DN settings of the method (for the surrogates' DNs)
+    quantile: float
+
+    @classmethod
+    def of(cls, result: DnResult, x: FloatArray, own: DnParams, params: DnParams) -> SurrogateTest:
+        rng = np.random.default_rng(x.size)
+        surrogates = tuple(phase_randomised(x, rng) for _ in range(max(int(params.surrogates), 1)))
+        return cls(result, surrogates, own, params.surrogate_quantile)
+
+    def verdict(self, surrogate_dns: Iterable[DnResult]) -> DnResult:
         """``result`` if its DN is above the surrogates' quantile, else 0 and ``not_significant``.
 
-        The surrogates are seeded by the window's length, so a window always
-        gets the same verdict (reproducible runs, lockstep equals in-process).
+        With quantile 1 (a rank test) the first valid surrogate reading at
+        least the window's DN decides, and no further surrogate DN is read.
         """
-        rng = np.random.default_rng(x.size)
-        values = []
-        rank = params.surrogate_quantile >= 1.0
-        for _ in range(max(int(params.surrogates), 1)):
-            r = signal_dn(phase_randomised(x, rng), fs, own, self.sift_kind)
+        result, values = self.result, []
+        rank = self.quantile >= 1.0
+        for r in surrogate_dns:
             if r.valid:
                 values.append(r.value)
                 if rank and r.value >= result.value:
                     break  # the window's DN is not above every surrogate: not significant
         if not values:
             return result
-        level = float(np.quantile(values, params.surrogate_quantile))
+        level = float(np.quantile(values, self.quantile))
         if result.value > level:
             return dataclasses.replace(result, significant=True,
                                        reason=_join(result.reason, f"surrogate level {level:.3f}"))
         return dataclasses.replace(result, value=0.0, status=NOT_SIGNIFICANT, reason=_join(
             result.reason, f"not significant: DN {result.value:.3f} <= surrogate level {level:.3f} "
-                           f"({params.surrogate_quantile:g} quantile of {len(values)})"))
+                           f"({self.quantile:g} quantile of {len(values)})"))
 
 
 def _join(a: str, b: str) -> str:

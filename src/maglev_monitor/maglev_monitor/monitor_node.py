@@ -188,7 +188,7 @@ class MonitorNode(Node):
             self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value),
                                         self._workers())
             self.gap_margin = gap_margin_of(layout, config.gap_margin)
-        except (StartupError, SourceError, ValueError) as error:
+        except (StartupError, SourceError) as error:
             self._fatal(str(error))
             return
         self.config, self.started_levels, self.receiving = config, False, False

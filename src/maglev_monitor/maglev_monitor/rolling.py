@@ -8,8 +8,9 @@ alarm state machine advanced.  A ROS node only has to map message fields to
 channel names and publish the returned updates.
 
 The channels' DNs are independent, so ``workers`` > 1 analyses them in that
-many worker processes (the monitor node uses the machine's cores, so an
-update finishes within its hop); the results are the same as in one process.
+many worker processes, and the surrogate DNs of a window's significance test
+with them (the monitor node uses the machine's cores, so an update finishes
+within its hop); the results are the same as in one process.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import multiprocessing
 import signal
 import time as _time
 from collections.abc import Mapping
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
@@ -33,7 +34,7 @@ from .cdn import CdnResult, combine
 from .config import MonitorConfig, load_config
 from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window
-from .methods import DnMethod
+from .methods import DnMethod, SurrogateTest
 
 #: Source name of the CDN in alarm events and level maps.
 CDN_SOURCE = "CDN"
@@ -172,14 +173,39 @@ class Monitor:
             else:
                 x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
                 jobs[channel.name] = (self.config.method, x, channel.rate_hz, self.config.dn, channel.band_hz)
-        if self.workers > 1 and len(jobs) > 1:
-            pool = self._executor()
-            futures = {name: pool.submit(_analyse, *job) for name, job in jobs.items()}
-            analysed = {name: future.result() for name, future in futures.items()}
+        if self.workers > 1 and jobs:
+            analysed = self._analyse_in_pool(jobs)
         else:
             analysed = {name: self.method(*job[1:]) for name, job in jobs.items()}
         return {c.name: self._persistent(c.name, results.get(c.name) or analysed[c.name])
                 for c in self.config.channels}
+
+    def _analyse_in_pool(self, jobs: dict[str, tuple]) -> dict[str, DnResult]:
+        """The channels' DNs in the workers, and the surrogate DNs of their tests too.
+
+        A window that needs the surrogate test costs up to 20 DNs: spreading its
+        surrogates over the workers, not only the channels, is what keeps the
+        slowest update near the others.  Each test reads its surrogate DNs in
+        order and stops where the sequential test stops; surrogate DNs not yet
+        started are cancelled, so the results equal one process's.
+        """
+        pool = self._executor()
+        screens = {pool.submit(_screen, *job): name for name, job in jobs.items()}
+        tests: dict[str, tuple[SurrogateTest, list[Future]]] = {}
+        analysed: dict[str, DnResult] = {}
+        for future in as_completed(screens):
+            name, screened = screens[future], future.result()
+            if isinstance(screened, DnResult):
+                analysed[name] = screened
+                continue
+            method, fs = jobs[name][0], jobs[name][2]
+            tests[name] = (screened, [pool.submit(_surrogate_dn, method, x, fs, screened.own)
+                                      for x in screened.surrogates])
+        for name, (test, futures) in tests.items():
+            analysed[name] = test.verdict(f.result() for f in futures)
+            for f in futures:
+                f.cancel()
+        return analysed
 
     def _persistent(self, name: str, result: DnResult) -> DnResult:
         """``result``, unless it passed the surrogate test for fewer windows in a row than ``surrogate_persist``.
@@ -243,6 +269,12 @@ def _method(name: str) -> DnMethod:
     return DnMethod(name)
 
 
-def _analyse(method: str, x: FloatArray, rate_hz: float, params: DnParams, band_hz: float) -> DnResult:
-    """One channel's DN in a worker process."""
-    return _method(method)(x, rate_hz, params, band_hz)
+def _screen(method: str, x: FloatArray, rate_hz: float, params: DnParams,
+            band_hz: float) -> DnResult | SurrogateTest:
+    """One channel's DN in a worker process, or the surrogate test it still needs."""
+    return _method(method).screen(x, rate_hz, params, band_hz)
+
+
+def _surrogate_dn(method: str, x: FloatArray, rate_hz: float, own: DnParams) -> DnResult:
+    """One surrogate's DN in a worker process."""
+    return _method(method).surrogate_dn(x, rate_hz, own)

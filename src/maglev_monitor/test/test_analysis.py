@@ -153,6 +153,7 @@ def test_summary_reports_peak_levels_and_the_live_match(recording, analysed) -> 
     cdns = [u.update.cdn.value for u in recording.reference]
     peak = int(np.nanargmax(cdns))
     assert report["vehicle"] == "hs77" and report["hops"] == 3
+    assert report["gap_margin"] is None  # force messages without gaps, as recorded before they carried them
     assert report["config"]["name"] == "hs77" and report["config"]["window_s"] == WINDOW
     assert report["max_cdn"]["value"] == cdns[peak]
     assert set(report["max_cdn"]["components"]) == set(report["config"]["components"])

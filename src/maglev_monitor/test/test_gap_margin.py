@@ -64,10 +64,13 @@ def test_batches_equal_one_push_and_resent_steps_are_skipped() -> None:
     assert [(a.step, a.event.level, a.event.value) for a in batched] == whole
 
 
-def test_a_lost_reading_raises_nothing() -> None:
+def test_a_lost_reading_and_a_point_without_nominal_gap_raise_nothing() -> None:
     gaps = np.full((50, 2), NOMINAL)
     gaps[10:20, 1] = np.nan
     assert push(margin(), gaps) == []
+    unknown = GapMargin(["cp0", "cp1"], [NOMINAL, 0.0], GapMarginConfig(), PERIOD)  # a layout without it
+    gaps[:, 1] = 0.0
+    assert push(unknown, gaps) == [] and unknown.largest == 0.0
 
 
 def test_thresholds_are_validated_with_the_field_named() -> None:

@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from scipy.signal import butter, sosfiltfilt
 
 from maglev_monitor.alarm import Level
 from maglev_monitor.config import load_config
@@ -128,13 +129,23 @@ def test_custom_window_and_hop() -> None:
 
 
 def test_channels_analysed_in_worker_processes_read_what_one_process_reads() -> None:
-    """workers=2 (the monitor node's default) gives every channel's DN, reason and status unchanged."""
+    """workers=2 (the monitor node's default) gives every channel's DN, reason and status unchanged.
+
+    The workers share the surrogate DNs of a window's test too; windows that pass the test and windows
+    that fail it (where the sequential test stops early) both read the same.
+    """
     config = dataclasses.replace(load_config("hs77"), window_s=4.0, hop_s=2.0)
     names = [c.name for c in config.channels]
     rng = np.random.default_rng(3)
     t = np.arange(round(8.0 * config.source_rate_hz)) / config.source_rate_hz
     block = {name: np.cos(2 * np.pi * (1.3 + k) * t + 0.1 * k * np.sin(4 * np.pi * (1.3 + k) * t))
              + 0.02 * rng.normal(size=t.size) for k, name in enumerate(names[1:])}  # the first one missing
+    # surrogate tests: a linear random vibration (fails at its first surrogate), a non-periodic intra-wave
+    # modulation (passes all 19)
+    block[names[1]] = sosfiltfilt(butter(2, [2.0, 3.0], btype="band", fs=config.source_rate_hz, output="sos"),
+                                  rng.normal(size=t.size))
+    phase = 2 * np.pi * (2.0 * t + 0.1 * t**2)
+    block[names[2]] = np.cos(phase + 0.4 * np.sin(2 * phase))
     single, parallel = Monitor(config), Monitor(config, workers=2)
     try:
         one, two = single.push(block), parallel.push(block)
@@ -147,6 +158,8 @@ def test_channels_analysed_in_worker_processes_read_what_one_process_reads() -> 
             x, y = a.channels[name], b.channels[name]
             assert repr((x.value, x.valid, x.reason, x.status)) == repr((y.value, y.valid, y.reason, y.status)), name
     assert not two[0].channels[names[0]].valid and any(u.channels[names[1]].valid for u in two)
+    tested = [r.reason for u in two for r in u.channels.values() if "surrogate level" in r.reason]
+    assert any("not significant" in t for t in tested) and any("not significant" not in t for t in tested), tested
     with pytest.raises(ValueError, match="workers"):
         Monitor(config, workers=0)
 

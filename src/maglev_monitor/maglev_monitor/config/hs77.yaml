@@ -49,6 +49,16 @@ alarm:
   critical: 0.2     # WARNING <= 0.2 < CRITICAL
   hysteresis: 0.01  # a level is left only 0.01 below its threshold
 
+# The gap itself, every sample: excursion = max over control points of |gap - nominal| / nominal
+# (1 at contact). Raised on the alarm topic as source gap_margin; catches what no CDN window can
+# (a gap lost within a window's length). A level is left once the excursion's peak over the last
+# hold_s has fallen below its threshold minus the hysteresis.
+gap_margin:
+  warning: 0.5      # half the nominal gap used
+  critical: 0.75    # three quarters used: close to contact (or on the way to losing levitation)
+  hysteresis: 0.05
+  hold_s: 1.0
+
 cdn:
   rule: weighted_mean   # weighted_mean | rms | max
   min_components: 3     # fewer valid components make the CDN invalid
