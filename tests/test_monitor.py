@@ -256,6 +256,7 @@ def test_gap_margin_is_critical_on_the_alarm_topic_before_levitation_is_lost(sta
     assert [level for _, level, _ in expected][-1] == CRITICAL
     alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
     events = listener.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
+    diagnostics = listener.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
     monitor = start(*monitor_command())
     monitor.wait_for_line("monitor ready")
     simulator = start(*simulator_command(str(scenario), DURATION))
@@ -271,6 +272,14 @@ def test_gap_margin_is_critical_on_the_alarm_topic_before_levitation_is_lost(sta
     assert stamp_of(critical) < stamp_of(lost) and critical.threshold == pytest.approx(0.75)
     assert critical.components_over_threshold and "close to contact" in critical.text
     monitor.wait_for_line(r"\[ERROR\].*gap_margin rose to CRITICAL: gap margin 0\.\d+ > 0\.75: cp\d+")
+
+    def monitor_values(array: DiagnosticArray) -> dict[str, str]:
+        return {kv.key: kv.value for s in array.status if s.name == "maglev: monitor" for kv in s.values}
+
+    report = diagnostics.wait_for(lambda a: monitor_values(a).get("level.gap_margin") == "CRITICAL", timeout=30)
+    (status,) = [s for s in report.status if s.name == "maglev: monitor"]
+    assert status.level == DiagnosticStatus.ERROR and status.message.startswith("gap margin CRITICAL")
+    assert float(monitor_values(report)["gap_excursion_max"]) >= 0.75
 
 
 def stamp_of(message) -> int:

@@ -37,6 +37,7 @@ countering one cause (``bench/bench_dn_methods.py`` measures them):
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Iterable
 
 import numpy as np
@@ -198,6 +199,16 @@ class DnMethod:
         """The DN of one surrogate, computed exactly as the window's."""
         return signal_dn(surrogate, fs, own, self.sift_kind)
 
+    def surrogate_dns(self, surrogates: Iterable[FloatArray], fs: float, own: DnParams,
+                      stop_at: float) -> list[DnResult]:
+        """DNs of ``surrogates`` in order, up to the first valid one reading at least ``stop_at``."""
+        out = []
+        for surrogate in surrogates:
+            out.append(self.surrogate_dn(surrogate, fs, own))
+            if decides(out[-1], stop_at):
+                break
+        return out
+
 
 @dataclasses.dataclass(frozen=True)
 class SurrogateTest:
@@ -214,6 +225,11 @@ class SurrogateTest:
     own: DnParams  #: the DN settings of the method (for the surrogates' DNs)
     quantile: float
 
+    @property
+    def stop_at(self) -> float:
+        """A rank test is decided by the first valid surrogate DN at least this (other quantiles: none)."""
+        return self.result.value if self.quantile >= 1.0 else math.inf
+
     @classmethod
     def of(cls, result: DnResult, x: FloatArray, own: DnParams, params: DnParams) -> SurrogateTest:
         rng = np.random.default_rng(x.size)
@@ -227,11 +243,10 @@ class SurrogateTest:
         least the window's DN decides, and no further surrogate DN is read.
         """
         result, values = self.result, []
-        rank = self.quantile >= 1.0
         for r in surrogate_dns:
             if r.valid:
                 values.append(r.value)
-                if rank and r.value >= result.value:
+                if decides(r, self.stop_at):
                     break  # the window's DN is not above every surrogate: not significant
         if not values:
             return result
@@ -242,6 +257,11 @@ class SurrogateTest:
         return dataclasses.replace(result, value=0.0, status=NOT_SIGNIFICANT, reason=_join(
             result.reason, f"not significant: DN {result.value:.3f} <= surrogate level {level:.3f} "
                            f"({self.quantile:g} quantile of {len(values)})"))
+
+
+def decides(surrogate: DnResult, stop_at: float) -> bool:
+    """Whether this surrogate DN ends a rank test (the window's DN is not above it)."""
+    return surrogate.valid and surrogate.value >= stop_at
 
 
 def _join(a: str, b: str) -> str:

@@ -58,7 +58,7 @@ from .alarm import AlarmEvent, Level
 from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
-from .gap_margin import GapAlarm, gap_margin_of
+from .gap_margin import GapAlarm, GapMargin, gap_margin_of
 from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of, rows, sample_stamps_ns, samples_in
 from .methods import method_problem
 from .rolling import CDN_SOURCE
@@ -103,6 +103,7 @@ class MonitorNode(Node):
         if self.config_name or self.get_parameter("vehicle").value:
             self.config = self._load_config(self.config_name or str(self.get_parameter("vehicle").value))
         self.stream: StreamMonitor | None = None
+        self.gap_margin: GapMargin | None = None
         self.waiting: deque[tuple[str, object]] = deque(maxlen=MAX_QUEUED)
         self.error = ""
         self.started_levels = False
@@ -355,12 +356,23 @@ class MonitorNode(Node):
             if self.last_update is not None:
                 level, message, more = self._health(self.last_update)
                 values.update(more)
+            level, message = self._with_gap_margin(level, message, values)
         values["queued_before_layout"] = len(self.waiting)
         self.diagnostics_publisher.publish(DiagnosticArray(
             header=Header(stamp=self.get_clock().now().to_msg()),
             status=[DiagnosticStatus(level=level, name="maglev: monitor", message=message,
                                      hardware_id=self.stream.layout.vehicle if self.stream else "",
                                      values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
+
+    def _with_gap_margin(self, level: bytes, message: str, values: dict[str, object]) -> tuple[bytes, str]:
+        """The gap margin's level and largest excursion join the report; a raised level raises it."""
+        margin = self.gap_margin
+        gap_level = margin.machine.level
+        values.update({"level.gap_margin": gap_level.name, "gap_excursion_max": f"{margin.largest:.3f}"})
+        if gap_level == Level.NORMAL:
+            return level, message
+        text = f"gap margin {gap_level.name} ({margin.machine.last_value:.2f})"
+        return max(level, DIAGNOSTIC_LEVELS[gap_level]), f"{text}; {message}"
 
     def _health(self, item: StreamUpdate) -> tuple[bytes, str, dict[str, object]]:
         update = item.update

@@ -20,10 +20,11 @@ import multiprocessing
 import signal
 import time as _time
 from collections.abc import Mapping
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from fractions import Fraction
 from functools import lru_cache
+from itertools import chain
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -34,7 +35,7 @@ from .cdn import CdnResult, combine
 from .config import MonitorConfig, load_config
 from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window
-from .methods import DnMethod, SurrogateTest
+from .methods import DnMethod, SurrogateTest, decides
 
 #: Source name of the CDN in alarm events and level maps.
 CDN_SOURCE = "CDN"
@@ -183,28 +184,32 @@ class Monitor:
     def _analyse_in_pool(self, jobs: dict[str, tuple]) -> dict[str, DnResult]:
         """The channels' DNs in the workers, and the surrogate DNs of their tests too.
 
-        A window that needs the surrogate test costs up to 20 DNs: spreading its
-        surrogates over the workers, not only the channels, is what keeps the
-        slowest update near the others.  Each test reads its surrogate DNs in
-        order and stops where the sequential test stops; surrogate DNs not yet
-        started are cancelled, so the results equal one process's.
+        A window that needs the surrogate test costs up to 20 DNs.  Its worker
+        takes the first ``SURROGATES_IN_TURN`` surrogates itself (most linear
+        windows fail there, wasting nothing); a window still standing is one
+        that may pass all 19, the slowest update, so its other surrogates are
+        split over all the workers.  The test reads the surrogate DNs in order
+        and stops where the sequential test stops: results equal one process's.
         """
         pool = self._executor()
-        screens = {pool.submit(_screen, *job): name for name, job in jobs.items()}
-        tests: dict[str, tuple[SurrogateTest, list[Future]]] = {}
+        screens = {name: pool.submit(_screen, *job) for name, job in jobs.items()}
         analysed: dict[str, DnResult] = {}
-        for future in as_completed(screens):
-            name, screened = screens[future], future.result()
+        pending: dict[str, tuple[SurrogateTest, list[DnResult], list[Future]]] = {}
+        for name, future in screens.items():
+            screened = future.result()
             if isinstance(screened, DnResult):
                 analysed[name] = screened
                 continue
+            test, first = screened
+            rest = test.surrogates[len(first):]
+            size = -(-len(rest) // self.workers)
             method, fs = jobs[name][0], jobs[name][2]
-            tests[name] = (screened, [pool.submit(_surrogate_dn, method, x, fs, screened.own)
-                                      for x in screened.surrogates])
-        for name, (test, futures) in tests.items():
-            analysed[name] = test.verdict(f.result() for f in futures)
-            for f in futures:
-                f.cancel()
+            pending[name] = (test, first, [pool.submit(_surrogate_dns, method, rest[k:k + size], fs, test.own,
+                                                       test.stop_at) for k in range(0, len(rest), size)])
+        for name, (test, first, chunks) in pending.items():
+            analysed[name] = test.verdict(chain(first, *(chunk.result() for chunk in chunks)))
+            for chunk in chunks:
+                chunk.cancel()
         return analysed
 
     def _persistent(self, name: str, result: DnResult) -> DnResult:
@@ -269,12 +274,26 @@ def _method(name: str) -> DnMethod:
     return DnMethod(name)
 
 
+#: Surrogates a worker tests in turn before the rest of a window's test is shared out.
+SURROGATES_IN_TURN = 3
+
+
 def _screen(method: str, x: FloatArray, rate_hz: float, params: DnParams,
-            band_hz: float) -> DnResult | SurrogateTest:
-    """One channel's DN in a worker process, or the surrogate test it still needs."""
-    return _method(method).screen(x, rate_hz, params, band_hz)
+            band_hz: float) -> DnResult | tuple[SurrogateTest, list[DnResult]]:
+    """One channel's DN in a worker process; or, if its test is still open after the first surrogates,
+    the test and their DNs."""
+    dn_method = _method(method)
+    screened = dn_method.screen(x, rate_hz, params, band_hz)
+    if isinstance(screened, DnResult):
+        return screened
+    first = dn_method.surrogate_dns(screened.surrogates[:SURROGATES_IN_TURN], rate_hz, screened.own,
+                                    screened.stop_at)
+    if len(first) == len(screened.surrogates) or decides(first[-1], screened.stop_at):
+        return screened.verdict(first)
+    return screened, first
 
 
-def _surrogate_dn(method: str, x: FloatArray, rate_hz: float, own: DnParams) -> DnResult:
-    """One surrogate's DN in a worker process."""
-    return _method(method).surrogate_dn(x, rate_hz, own)
+def _surrogate_dns(method: str, surrogates: tuple[FloatArray, ...], rate_hz: float, own: DnParams,
+                   stop_at: float) -> list[DnResult]:
+    """Surrogate DNs of a shared-out test in a worker process (in order, up to the first that decides)."""
+    return _method(method).surrogate_dns(surrogates, rate_hz, own, stop_at)
