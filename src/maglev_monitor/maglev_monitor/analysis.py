@@ -234,13 +234,21 @@ class BagAnalyzer:
         except SourceError as error:
             raise InputError(f"{self.bag}: {error}") from None
 
+    def _gap_note(self) -> str:
+        """What the gap margin saw, for a bag too short for a CDN (often a run that ended in contact)."""
+        if not self.gaps_seen:
+            return ""
+        worst = max(self.gap_alarms, key=lambda a: a.event.level, default=None)
+        raised = f"{worst.event.level.name} from {seconds(worst.stamp_ns):.3f} s" if worst else "NORMAL throughout"
+        return f" (gap margin {raised}, largest excursion {self.gap_margin.largest:.2f})"
+
     def result(self, live_recorded: bool) -> Analysis:
         if self.stream is None:
             raise InputError(f"{self.bag}: no vehicle layout message on {topics.LAYOUT}")
         if not self.updates:
             fed = self.stream.counters.steps / self.config.source_rate_hz
             raise InputError(f"{self.bag}: {fed:g} s of vibration data, shorter than one "
-                             f"{self.config.window_s:g} s window: no DN / CDN to report")
+                             f"{self.config.window_s:g} s window: no DN / CDN to report{self._gap_note()}")
         return Analysis(self.bag, self.config_name, self.config, self.stream.layout, self.updates, self.sensors,
                         self.bodies, self.body_kinds, self.stream.counters.as_dict(),
                         self.live if live_recorded else None, self.later_runs,

@@ -92,8 +92,9 @@ def status_of(update: StreamUpdate, components: list[str], offset: float = 0.0) 
 
 
 def write_bag(path: Path, rec: Recording, *, layout: bool = True, skip: tuple[str, ...] = (),
-              live_offset: float | None = None) -> Path:
-    """The recording as a bag; ``skip`` leaves topics out, ``live_offset`` adds the live CDN status."""
+              live_offset: float | None = None, with_gaps: bool = False) -> Path:
+    """The recording as a bag; ``skip`` leaves topics out, ``live_offset`` adds the live CDN status,
+    ``with_gaps`` has the force messages carry the gaps (as the simulator sends them today)."""
     writer = BagWriter(path)
     wanted = [t for t in TYPES if t not in skip and (t != topics.CDN_STATUS or live_offset is not None)]
     for topic in wanted:
@@ -105,6 +106,10 @@ def write_bag(path: Path, rec: Recording, *, layout: bool = True, skip: tuple[st
     components = [c.channel for c in load_config("hs77").cdn.components]
     for k, messages in enumerate(rec.frames):
         at = T0 + 1000 + k * 1_000_000
+        if with_gaps:
+            frame, bodies, forces = messages
+            messages = (frame, bodies, MagnetForces(header=forces.header, step=forces.step, force=forces.force,
+                                                    control_point_ids=forces.control_point_ids, gap=frame.gap))
         for topic, message in zip((topics.SENSORS, topics.BODY_ACCELERATIONS, topics.MAGNET_FORCES), messages,
                                   strict=True):
             if topic in wanted:
@@ -240,6 +245,21 @@ def test_bad_input_is_one_line_status_2_and_writes_nothing(recording, tmp_path: 
     if case not in ("bad_config", "short_window"):
         assert str(bag) in errors[0]
     assert sorted(p.name for p in tmp_path.iterdir()) == (["bag"] if case != "missing" else [])
+
+
+def test_gaps_with_the_forces_give_the_gap_margin_and_a_bag_too_short_for_a_cdn_still_says_it(
+        recording, tmp_path: Path, capsys) -> None:
+    bag = write_bag(tmp_path / "bag", recording, with_gaps=True)
+    assert analysis.main([str(bag), "-o", str(tmp_path / "out"), "--window", str(WINDOW), "--hop", str(HOP)]) == 0
+    report = json.loads((tmp_path / "out" / "summary.json").read_text())
+    gaps = np.array([np.asarray(frame.gap) for frame, _, _ in recording.frames])
+    nominal = np.array([p.nominal_gap for p in recording.layout.control_points])
+    largest = float((np.abs(gaps - nominal) / nominal).max())
+    assert report["gap_margin"] == {"largest_excursion": pytest.approx(largest, rel=1e-12), "changes": []}
+    assert 0.001 < largest < 0.5
+    assert analysis.main([str(bag), "-o", str(tmp_path / "short"), "--window", "60"]) == 2
+    assert (f"shorter than one 60 s window: no DN / CDN to report (gap margin NORMAL throughout, largest "
+            f"excursion {largest:.2f})") in capsys.readouterr().err
 
 
 def test_failure_while_writing_is_status_1_and_leaves_the_outdir_as_it_was(recording, tmp_path: Path, capsys,
