@@ -24,6 +24,13 @@ from pace import Patience
 REPO = Path(__file__).resolve().parent.parent
 
 
+class ProcessStalled(subprocess.TimeoutExpired):
+    """A wait on a process that stopped making progress; its text ends with the process's output."""
+
+    def __str__(self) -> str:
+        return f"{super().__str__()}; its output:\n{self.output}"
+
+
 class RosProcess:
     """A child process whose combined output is collected line by line."""
 
@@ -39,6 +46,7 @@ class RosProcess:
             bufsize=1,
             env={**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})},
             cwd=cwd,
+            start_new_session=True,  # its own process group, led by this PID: see stop()
         )
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
@@ -89,7 +97,8 @@ class RosProcess:
     def wait(self, timeout: float = 60.0) -> int:
         """The exit status, once the process ends.
 
-        Raises ``subprocess.TimeoutExpired`` once it has printed nothing for ``scaled(timeout)`` s.
+        Raises :class:`ProcessStalled` (a ``subprocess.TimeoutExpired``) once
+        it has printed nothing for ``scaled(timeout)`` s.
         """
         patience = Patience(timeout, lambda: len(self.lines))
         while True:
@@ -98,19 +107,30 @@ class RosProcess:
                 break
             except subprocess.TimeoutExpired:
                 if patience.expired():
-                    raise subprocess.TimeoutExpired(self.command, patience.timeout, output=self.output) from None
+                    raise ProcessStalled(self.command, patience.timeout, output=self.output) from None
         self._reader.join(timeout=5.0)
         return code
 
     def stop(self, signum: int = signal.SIGINT, timeout: float = 20.0) -> int:
-        """Send ``signum`` to this PID, wait, escalate to SIGKILL if it hangs."""
+        """Send ``signum`` to this PID, wait, escalate to SIGKILL if it hangs.
+
+        The escalation goes to the process group this PID leads: a ``ros2 run``
+        front forwards signals to the node it started, and killing the front
+        alone would leave a hung node running, orphaned, on the test's domain.
+        """
         if self.popen.poll() is None:
             self.popen.send_signal(signum)
             try:
                 return self.wait(timeout)
             except subprocess.TimeoutExpired:
-                self.popen.kill()
+                self._kill_group()
         return self.wait(timeout)
+
+    def _kill_group(self) -> None:
+        try:
+            os.killpg(self.pid, signal.SIGKILL)
+        except ProcessLookupError:  # the group has ended meanwhile
+            pass
 
 
 CRASH_SIGNALS = (signal.SIGSEGV, signal.SIGBUS, signal.SIGABRT)

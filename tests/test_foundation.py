@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import signal
 import sys
 import textwrap
@@ -129,6 +130,46 @@ def test_each_node_starts_logs_and_stops_cleanly(start, package: str, executable
     node.wait_for_line(r"\[INFO\]")
     assert node.stop(signum) == 0
     assert f"shutting down ({signal.Signals(signum).name})" in node.output
+
+
+STUCK_NODE = """
+import sys, threading
+from rclpy.node import Node
+from maglev_common import runtime
+
+class Stuck(Node):
+    def __init__(self):
+        super().__init__("stuck")
+        self.create_timer(0.01, lambda: runtime.request_stop(0, "done"))
+
+    def close(self):
+        print("closing", flush=True)
+        threading.Event().wait()  # a cleanup step that never returns
+
+runtime.SHUTDOWN_STEP_LIMIT = float(sys.argv[1])
+sys.exit(runtime.run_nodes(lambda _args: [Stuck()], sys.argv))
+"""
+
+
+def test_a_node_whose_cleanup_hangs_says_where_and_exits_1() -> None:
+    """A hung shutdown must not leave the process running unseen: the watchdog prints the stacks and exits."""
+    code, output = run_to_end(sys.executable, "-c", STUCK_NODE, "1.0")
+    assert code == 1, output
+    assert "closing" in output and "Timeout" in output, output
+    assert re.search(r'File ".*", line \d+ in close', output), output
+
+
+def test_stopping_a_hung_front_also_ends_the_child_it_started(start) -> None:
+    """The harness's SIGKILL goes to the group: the node behind a ``ros2 run``-style front does not live on."""
+    front = start(sys.executable, "-c", "import subprocess, sys, signal\n"
+                  "signal.signal(signal.SIGINT, signal.SIG_IGN)\n"
+                  "child = subprocess.Popen([sys.executable, '-c', 'import signal, time\\n"
+                  "signal.signal(signal.SIGINT, signal.SIG_IGN)\\nprint(1, flush=True)\\ntime.sleep(600)'])\n"
+                  "print('child', child.pid, flush=True)\nchild.wait()")
+    child = int(front.wait_for_line(r"^child (\d+)").group(1))
+    front.wait_for_line(r"^1$")
+    assert front.stop(timeout=0.5) == -signal.SIGKILL
+    wait_until(lambda: not pid_alive(child), timeout=10, message=f"the child {child} ended")
 
 
 def test_run_to_end_reruns_a_crashed_query_once_and_reports_a_steady_crash(tmp_path: Path) -> None:

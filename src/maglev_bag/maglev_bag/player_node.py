@@ -70,6 +70,7 @@ from maglev_common.runtime import StartupError, request_stop, run_nodes
 BEST_EFFORT_DEPTH = 1000  # samples a best-effort writer keeps (reliable ones keep all until acknowledged)
 CLOCK_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT)
 MATCH_POLL = 0.02  # s between looks at the publishers' matched subscriptions
+UNMATCHED_REPORT = 10.0  # s of waiting for subscribers after which the player names the topics still without
 PAUSE_POLL = 0.05  # s a wait for the next message sleeps at most, so a pause takes effect at once
 DEFAULT_ACKED_TIMEOUT_MS = 10_000  # how long the player waits without any acknowledgement before giving up
 # Messages a reliable publisher may publish before playback waits for their acknowledgement. Measured
@@ -229,8 +230,13 @@ class Player(Node):
         """Wait until every replayed topic has a matched subscription; False if stopped first."""
         unmatched = list(self._outputs)
         self.get_logger().info(f"Waiting for subscribers on {len(unmatched)} topic(s)...")
+        report_at = time.monotonic() + UNMATCHED_REPORT
         while unmatched:
             unmatched = [t for t in unmatched if self._outputs[t].get_subscription_count() == 0]
+            if unmatched and time.monotonic() >= report_at:
+                report_at = math.inf
+                self.get_logger().warning(f"Still no subscriber after {UNMATCHED_REPORT:.0f} s on: "
+                                          f"{', '.join(unmatched)}; playback starts once each has one")
             if unmatched and self._stop.wait(MATCH_POLL):
                 return False
         self.get_logger().info("Every replayed topic has a subscriber; starting playback")

@@ -6,10 +6,18 @@ runs while the ROS context is still valid (so it can still log and publish
 final diagnostics or flush files), the nodes are destroyed and the process
 exits 0. A node that finishes its work (a simulator reaching its duration)
 calls :func:`request_stop` with the exit status it wants.
+
+Each step of that cleanup is watched: one that hangs (a middleware lock
+that is never released) would leave the process running after the signal,
+unseen and still on the network, and a signal handler cannot help while the
+main thread is blocked in C. After :data:`SHUTDOWN_STEP_LIMIT` s in one
+step the process prints every thread's Python stack (where it hung) and
+exits with status 1.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import signal
 import sys
 import threading
@@ -26,6 +34,9 @@ NodeFactory = Callable[[Sequence[str]], Sequence[Node]]
 
 # How often the spin loop looks at the stop flag; bounds the shutdown latency.
 _STOP_POLL_SECONDS = 0.1
+# s one cleanup step (a node's close(), its destruction, the context's shutdown) may take before the process
+# reports where it hangs and exits 1; writing a long run's record is the slowest legitimate step by far.
+SHUTDOWN_STEP_LIMIT = 120.0
 
 
 class StartupError(Exception):
@@ -101,14 +112,23 @@ def run_nodes(
         _install_signal_handlers()  # rclpy may have put back the defaults; a 2nd signal must not kill cleanup
         for node in nodes:
             node.get_logger().info(f"shutting down ({_stop.reason or 'context ended'})")
-            _close(node)
-            node.destroy_node()
-        rclpy.try_shutdown()
+            _watched(_close, node)
+            _watched(node.destroy_node)
+        _watched(rclpy.try_shutdown)
         # Cleanup is done: a late second signal must not kill the exiting
         # interpreter and turn a clean stop into a "killed by SIGINT" status.
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_IGN)
     return _stop.status
+
+
+def _watched(step: Callable[..., object], *args: object) -> None:
+    """Run one cleanup step; should it hang, print all threads' stacks and exit 1 (see the module text)."""
+    faulthandler.dump_traceback_later(SHUTDOWN_STEP_LIMIT, exit=True)
+    try:
+        step(*args)
+    finally:
+        faulthandler.cancel_dump_traceback_later()
 
 
 def _install_signal_handlers() -> None:
