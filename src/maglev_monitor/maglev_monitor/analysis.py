@@ -61,7 +61,7 @@ from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .critical import FloatArray
 from .gap_margin import GapAlarm, GapMargin, gap_margin_of
 from .guideway_figure import plot_guideway
-from .messages import ACCELERATIONS, FORCES, feed, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
+from .messages import ACCELERATIONS, FORCES, feed, feed_gaps, layout_of, rows, sample_stamps_ns, samples_in, stamp_ns
 from .methods import method_problem
 from .rolling import CDN_SOURCE
 from .sources import ACCELERATIONS as ACCELERATION_TOPIC
@@ -163,7 +163,6 @@ class BagAnalyzer:
         self.later_runs = False
         self.gap_margin: GapMargin | None = None
         self.gap_alarms: list[GapAlarm] = []
-        self.gaps_seen = False
 
     def _load(self, name: str) -> MonitorConfig:
         problem = method_problem(self.method) if self.method else ""
@@ -226,17 +225,18 @@ class BagAnalyzer:
     def _feed(self, kind: str, message: Any) -> None:
         try:
             self.updates += feed(self.stream, kind, message)
-            if kind == FORCES and len(getattr(message, "gap", ())):  # as the node does (bags before it: none)
-                samples = samples_in(message)
-                self.gap_alarms += self.gap_margin.push(message.step, sample_stamps_ns(message, samples),
-                                                        rows(message.gap, samples))
-                self.gaps_seen = True
+            if kind == FORCES:
+                self.gap_alarms += feed_gaps(self.gap_margin, message)
         except SourceError as error:
             raise InputError(f"{self.bag}: {error}") from None
 
+    def _gaps_seen(self) -> bool:
+        """Whether the bag's force messages carried gaps (those recorded before they did carry none)."""
+        return self.gap_margin is not None and self.gap_margin.last_step >= 0
+
     def _gap_note(self) -> str:
         """What the gap margin saw, for a bag too short for a CDN (often a run that ended in contact)."""
-        if not self.gaps_seen:
+        if not self._gaps_seen():
             return ""
         worst = max(self.gap_alarms, key=lambda a: a.event.level, default=None)
         raised = f"{worst.event.level.name} from {seconds(worst.stamp_ns):.3f} s" if worst else "NORMAL throughout"
@@ -252,7 +252,7 @@ class BagAnalyzer:
         return Analysis(self.bag, self.config_name, self.config, self.stream.layout, self.updates, self.sensors,
                         self.bodies, self.body_kinds, self.stream.counters.as_dict(),
                         self.live if live_recorded else None, self.later_runs,
-                        self.gap_margin if self.gaps_seen else None, tuple(self.gap_alarms))
+                        self.gap_margin if self._gaps_seen() else None, tuple(self.gap_alarms))
 
 
 def open_bag(path: Path) -> tuple[BagReader, list[str]]:

@@ -16,6 +16,7 @@ import numpy as np
 from maglev_msgs.msg import ControlPoint
 
 from .comfort import ComfortReport, ComfortStream
+from .gap_margin import GapAlarm, GapMargin
 from .sources import ControlPointInfo, Layout, SourceError
 from .stream import StreamMonitor, StreamUpdate
 
@@ -58,6 +59,18 @@ def rows(field, samples: int) -> np.ndarray:
     if values.size % samples:
         raise SourceError(f"a batch of {samples} samples carries {values.size} values, not a multiple of it")
     return values.reshape(samples, -1)
+
+
+def feed_gaps(margin: GapMargin, message) -> list[GapAlarm]:
+    """Hand the gaps of one (batched) ``MagnetForces`` message to the gap margin, sample by sample.
+
+    Force messages from before the gaps were added carry none: nothing is fed
+    (``margin.last_step`` stays -1 when no message had any).
+    """
+    if not len(getattr(message, "gap", ())):
+        return []
+    samples = samples_in(message)
+    return margin.push(message.step, sample_stamps_ns(message, samples), rows(message.gap, samples))
 
 
 def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:

@@ -59,7 +59,14 @@ from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
 from .gap_margin import GapAlarm, GapMargin, gap_margin_of
-from .messages import ACCELERATIONS, FORCES, feed, feed_comfort, layout_of, rows, sample_stamps_ns, samples_in
+from .messages import (
+    ACCELERATIONS,
+    FORCES,
+    feed,
+    feed_comfort,
+    feed_gaps,
+    layout_of,
+)
 from .methods import method_problem
 from .rolling import CDN_SOURCE
 from .sources import SourceError
@@ -250,11 +257,7 @@ class MonitorNode(Node):
 
     def _watch_gaps(self, message: MagnetForces) -> None:
         """The gap-margin alarm, sample by sample (a force message without gaps is from an older simulator)."""
-        if not len(message.gap):
-            return
-        samples = samples_in(message)
-        for alarm in self.gap_margin.push(message.step, sample_stamps_ns(message, samples),
-                                          rows(message.gap, samples)):
+        for alarm in feed_gaps(self.gap_margin, message):
             self._announce_gap(alarm)
 
     def _announce_gap(self, alarm: GapAlarm) -> None:
