@@ -95,11 +95,13 @@ def run_nodes(
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     _install_signal_handlers()
     nodes: Sequence[Node] = ()
+    spun: list[Node] = []  # the nodes added to the executor
     try:
         nodes = make_nodes(rclpy.utilities.remove_ros_args(args))
         executor = executor or SingleThreadedExecutor()
         for node in nodes:
             executor.add_node(node)
+            spun.append(node)
         _install_signal_handlers()  # after the executor: some executors install their own
         spin_until_stopped(executor)
     except StartupError as error:
@@ -110,6 +112,8 @@ def run_nodes(
         request_stop(2, "start-up failed")
     finally:
         _install_signal_handlers()  # rclpy may have put back the defaults; a 2nd signal must not kill cleanup
+        for node in spun:  # as rclpy.spin does: no executor holds a node's entities while they are destroyed
+            _watched(executor.remove_node, node)
         for node in nodes:
             node.get_logger().info(f"shutting down ({_stop.reason or 'context ended'})")
             _watched(_close, node)
