@@ -31,6 +31,7 @@ from scipy.interpolate import CubicSpline
 from scipy.signal import butter, sosfiltfilt
 
 from .critical import FloatArray, refined_extrema, zero_crossings
+from .envelope import fast_envelopes
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
 
@@ -225,7 +226,7 @@ def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0, kind: str =
     ``mirror_extend``) and the IMFs cropped back to x's samples.
     """
     xe, offset = mirror_extend(x, extend_fraction)
-    with warnings.catch_warnings():
+    with warnings.catch_warnings(), fast_envelopes():  # emd's spline envelopes, several times faster
         warnings.simplefilter("ignore")
         imfs = SIFTS[kind](xe, max_imfs)
     imfs = imfs[offset:offset + x.size]

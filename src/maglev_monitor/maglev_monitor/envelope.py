@@ -1,0 +1,107 @@
+"""The sifting's envelopes, interpolated at NumPy speed.
+
+emd's sift spends most of its time drawing the upper and lower envelopes:
+an interpolating cubic spline through the extrema (FITPACK's ``splrep``
+with no smoothing, i.e. the not-a-knot spline), evaluated by ``splev`` on
+every sample of the window. Every DN needs several IMFs, each of several
+sifting iterations, each of two envelopes; with up to 19 surrogate DNs per
+window this is what the real-time monitor waits for.
+
+:func:`not_a_knot_envelope` computes the same spline (it is unique: it
+differs from FITPACK's by rounding, about 1e-14 of the envelope) from one
+tridiagonal solve for the knot slopes and evaluates it in Hermite form on the
+integer grid, several times faster. :func:`fast_envelopes` puts it in place
+of emd's interpolation for the ``splrep`` method while a sift runs; emd's
+other methods and its short cases (fewer than four extrema) keep emd's own.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Iterator
+
+import numpy as np
+from emd import _sift_core
+from scipy.linalg.lapack import dgtsv
+
+from .critical import FloatArray
+
+_EMD_INTERPOLATION = _sift_core._run_scipy_interp  # emd's own, for what is not replaced
+
+
+def knot_slopes(x: FloatArray, y: FloatArray) -> FloatArray:
+    """The not-a-knot cubic spline's first derivative at each of (at least four) knots.
+
+    One tridiagonal solve (LAPACK's ``gtsv`` called directly: the generic
+    banded solver's checks cost more than the solve at these sizes).
+    """
+    h = np.diff(x)
+    slope = np.diff(y) / h
+    below, diagonal, above = np.empty(x.size - 1), np.empty(x.size), np.empty(x.size - 1)
+    rhs = np.empty(x.size)
+    diagonal[1:-1] = 2.0 * (h[:-1] + h[1:])
+    above[1:] = h[:-1]
+    below[:-1] = h[1:]
+    rhs[1:-1] = 3.0 * (h[1:] * slope[:-1] + h[:-1] * slope[1:])
+    # Not-a-knot: the third derivative is continuous at the second and the second-last knot.
+    span = x[2] - x[0]
+    diagonal[0], above[0] = h[1], span
+    rhs[0] = ((h[0] + 2.0 * span) * h[1] * slope[0] + h[0] ** 2 * slope[1]) / span
+    span = x[-1] - x[-3]
+    diagonal[-1], below[-1] = h[-2], span
+    rhs[-1] = (h[-1] ** 2 * slope[-2] + (2.0 * span + h[-1]) * h[-2] * slope[-1]) / span
+    *_, slopes, info = dgtsv(below, diagonal, above, rhs, overwrite_dl=True, overwrite_d=True, overwrite_du=True,
+                             overwrite_b=True)
+    if info != 0:
+        raise ValueError(f"the envelope's spline system is singular (LAPACK gtsv info {info})")
+    return slopes
+
+
+def hermite_on_unit_grid(x: FloatArray, y: FloatArray, slopes: FloatArray) -> FloatArray:
+    """The piecewise cubic with these knot values and slopes at ``x[0] + k`` for ``x[0] + k < x[-1]``.
+
+    The grid is regular, so each segment's points are a run: coefficients are
+    computed per segment and repeated, which is what makes this fast.
+    """
+    h = np.diff(x)
+    chord = np.diff(y) / h
+    s0, s1 = slopes[:-1], slopes[1:]
+    c2 = (3.0 * chord - 2.0 * s0 - s1) / h
+    c3 = (s0 + s1 - 2.0 * chord) / (h * h)
+    starts = np.ceil(x - x[0]).astype(np.int64)  # first grid index at or after each knot
+    runs = np.diff(starts)
+    u = np.arange(starts[-1], dtype=float) + x[0] - np.repeat(x[:-1], runs)
+    return ((np.repeat(c3, runs) * u + np.repeat(c2, runs)) * u + np.repeat(s0, runs)) * u + np.repeat(y[:-1], runs)
+
+
+def not_a_knot_envelope(locs: FloatArray, peaks: FloatArray, lenx: int, trim: bool = True) -> FloatArray:
+    """emd's ``splrep`` envelope: the spline through (locs, peaks) on ``arange(locs[0], locs[-1])``.
+
+    With ``trim`` only the window's own samples (0 <= t < lenx) are kept, as
+    emd does, and a spline that does not cover them is the same error.
+    """
+    x, y = np.asarray(locs, dtype=float), np.asarray(peaks, dtype=float)
+    env = hermite_on_unit_grid(x, y, knot_slopes(x, y))
+    if not trim:
+        return env
+    grid = x[0] + np.arange(env.size)
+    env = env[(grid >= 0) & (grid < lenx)]
+    if env.shape[0] != lenx:
+        raise ValueError(f"Envelope length does not match input data {env.shape[0]} {lenx}")
+    return env
+
+
+def _interpolate(locs, pks, lenx, interp_method="splrep", trim=True):  # emd's signature
+    if interp_method != "splrep" or len(locs) < 4 or np.ndim(pks) != 1:
+        return _EMD_INTERPOLATION(locs, pks, lenx, interp_method=interp_method, trim=trim)
+    return not_a_knot_envelope(locs, pks, lenx, trim)
+
+
+@contextlib.contextmanager
+def fast_envelopes() -> Iterator[None]:
+    """While inside, emd's sifts draw their spline envelopes with :func:`not_a_knot_envelope`."""
+    _sift_core._run_scipy_interp = _interpolate
+    try:
+        yield
+    finally:
+        _sift_core._run_scipy_interp = _EMD_INTERPOLATION
