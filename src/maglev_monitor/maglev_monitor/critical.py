@@ -73,3 +73,24 @@ def zero_crossings(x: FloatArray) -> FloatArray:
     i = np.flatnonzero(neg[:-1] != neg[1:])
     a, b = x[i], x[i + 1]
     return i + a / (a - b)
+
+
+def hermite_on_grid(t: FloatArray, v: FloatArray, slopes: FloatArray, first: float, count: int) -> FloatArray:
+    """The piecewise cubic with knot values ``v`` and slopes at knots ``t``, at ``first + k``, k < count.
+
+    Grid points before the first knot or past the last follow the end
+    segments. The grid is regular, so each segment's points form a run:
+    coefficients are computed per segment and repeated instead of looking a
+    segment up for every point, which is what makes the envelopes cheap.
+    """
+    h = np.diff(t)
+    chord = np.diff(v) / h
+    s0, s1 = slopes[:-1], slopes[1:]
+    c2 = (3.0 * chord - 2.0 * s0 - s1) / h
+    c3 = (s0 + s1 - 2.0 * chord) / (h * h)
+    starts = np.clip(np.ceil(t - first), 0, count).astype(np.int64)  # first grid index at or after each knot
+    starts[0], starts[-1] = 0, count
+    runs = np.diff(starts)
+    u = np.arange(count, dtype=float) + first - np.repeat(t[:-1], runs)
+    return ((np.repeat(c3, runs) * u + np.repeat(c2, runs)) * u + np.repeat(s0, runs)) * u + np.repeat(v[:-1], runs)
+

@@ -24,7 +24,7 @@ import numpy as np
 from emd import _sift_core
 from scipy.linalg.lapack import dgtsv
 
-from .critical import FloatArray
+from .critical import FloatArray, hermite_on_grid
 
 _EMD_INTERPOLATION = _sift_core._run_scipy_interp  # emd's own, for what is not replaced
 
@@ -57,23 +57,6 @@ def knot_slopes(x: FloatArray, y: FloatArray) -> FloatArray:
     return slopes
 
 
-def hermite_on_unit_grid(x: FloatArray, y: FloatArray, slopes: FloatArray) -> FloatArray:
-    """The piecewise cubic with these knot values and slopes at ``x[0] + k`` for ``x[0] + k < x[-1]``.
-
-    The grid is regular, so each segment's points are a run: coefficients are
-    computed per segment and repeated, which is what makes this fast.
-    """
-    h = np.diff(x)
-    chord = np.diff(y) / h
-    s0, s1 = slopes[:-1], slopes[1:]
-    c2 = (3.0 * chord - 2.0 * s0 - s1) / h
-    c3 = (s0 + s1 - 2.0 * chord) / (h * h)
-    starts = np.ceil(x - x[0]).astype(np.int64)  # first grid index at or after each knot
-    runs = np.diff(starts)
-    u = np.arange(starts[-1], dtype=float) + x[0] - np.repeat(x[:-1], runs)
-    return ((np.repeat(c3, runs) * u + np.repeat(c2, runs)) * u + np.repeat(s0, runs)) * u + np.repeat(y[:-1], runs)
-
-
 def not_a_knot_envelope(locs: FloatArray, peaks: FloatArray, lenx: int, trim: bool = True) -> FloatArray:
     """emd's ``splrep`` envelope: the spline through (locs, peaks) on ``arange(locs[0], locs[-1])``.
 
@@ -81,7 +64,7 @@ def not_a_knot_envelope(locs: FloatArray, peaks: FloatArray, lenx: int, trim: bo
     emd does, and a spline that does not cover them is the same error.
     """
     x, y = np.asarray(locs, dtype=float), np.asarray(peaks, dtype=float)
-    env = hermite_on_unit_grid(x, y, knot_slopes(x, y))
+    env = hermite_on_grid(x, y, knot_slopes(x, y), x[0], int(np.ceil(x[-1] - x[0])))
     if not trim:
         return env
     grid = x[0] + np.arange(env.size)

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .critical import Extrema, FloatArray, refined_extrema
+from .critical import Extrema, FloatArray, hermite_on_grid, refined_extrema
 
 #: Minimum number of proper extrema needed to fit an envelope spline.
 MIN_ENVELOPE_EXTREMA = 4
@@ -50,8 +50,8 @@ def _end_slope(h0: float, h1: float, m0: float, m1: float) -> float:
     return slope
 
 
-def pchip(t: FloatArray, v: FloatArray, at: FloatArray) -> FloatArray:
-    """SciPy's ``PchipInterpolator(t, v)(at)`` (to rounding), without its per-call overhead.
+def pchip(t: FloatArray, v: FloatArray, samples: int) -> FloatArray:
+    """SciPy's ``PchipInterpolator(t, v)(np.arange(samples))`` (to rounding), without its per-call overhead.
 
     The envelope is fitted up to ten times per IMF and window; SciPy's input
     checks and piecewise-polynomial set-up cost more than the arithmetic at
@@ -69,11 +69,7 @@ def pchip(t: FloatArray, v: FloatArray, at: FloatArray) -> FloatArray:
         d[1:-1] = np.where(turning, 0.0, (w1 + w2) / (w1 / delta[:-1] + w2 / delta[1:]))
     d[0] = _end_slope(float(h[0]), float(h[1]), float(delta[0]), float(delta[1]))
     d[-1] = _end_slope(float(h[-1]), float(h[-2]), float(delta[-1]), float(delta[-2]))
-    c3 = (d[:-1] + d[1:] - 2 * delta) / h ** 2
-    c2 = (3 * delta - 2 * d[:-1] - d[1:]) / h
-    k = np.clip(np.searchsorted(t, at, side="right") - 1, 0, h.size - 1)
-    s = at - t[k]
-    return ((c3[k] * s + c2[k]) * s + d[k]) * s + v[k]
+    return hermite_on_grid(t, v, d, 0.0, samples)
 
 
 def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
@@ -91,7 +87,7 @@ def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
     t, v = ext.times, np.abs(ext.values)
     t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
     v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
-    env = pchip(t_all, v_all, np.arange(x.size, dtype=float))
+    env = pchip(t_all, v_all, x.size)
     floor = 1e-3 * float(v.max())
     return np.maximum(env, np.maximum(np.abs(x), floor))
 

@@ -52,15 +52,15 @@ def test_envelope_pchip_equals_scipys_monotone_interpolant(shape: str) -> None:
     """Turning points, flat stretches, both ends, extrapolation: SciPy's values to rounding."""
     rng = np.random.default_rng(len(shape))
     for n in (3, 4, 17, 250):
-        t = np.cumsum(rng.uniform(0.1, 5.0, n))
+        t = 2.5 + np.cumsum(rng.uniform(0.1, 5.0, n))  # knots off the grid, with grid points past both ends
         v = {"random": rng.normal(size=n), "positive": np.abs(rng.normal(size=n)),
              "plateaus": np.repeat(rng.normal(size=(n + 2) // 3), 3)[:n],
              "rounded": np.round(rng.normal(size=n))}[shape]
-        at = np.linspace(t[0] - 2.0, t[-1] + 2.0, 700)
-        expected = PchipInterpolator(t, v)(at)
-        assert np.max(np.abs(pchip(t, v, at) - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
+        samples = int(t[-1]) + 3
+        expected = PchipInterpolator(t, v)(np.arange(samples, dtype=float))
+        assert np.max(np.abs(pchip(t, v, samples) - expected)) <= 1e-12 * max(np.max(np.abs(expected)), 1.0)
     with pytest.raises(QuadratureError, match="strictly increasing"):
-        pchip(np.array([0.0, 1.0, 1.0]), np.ones(3), at)
+        pchip(np.array([0.0, 1.0, 1.0]), np.ones(3), 4)
 
 
 @pytest.mark.parametrize("e", [0.05, 0.2])
