@@ -1,11 +1,11 @@
 """The sifting's envelopes, interpolated at NumPy speed.
 
-emd's sift spends most of its time drawing the upper and lower envelopes:
-an interpolating cubic spline through the extrema (FITPACK's ``splrep``
-with no smoothing, i.e. the not-a-knot spline), evaluated by ``splev`` on
-every sample of the window. Every DN needs several IMFs, each of several
-sifting iterations, each of two envelopes; with up to 19 surrogate DNs per
-window this is what the real-time monitor waits for.
+On long windows emd's sift spends most of its time drawing the upper and
+lower envelopes: an interpolating cubic spline through the extrema
+(FITPACK's ``splrep`` with no smoothing, i.e. the not-a-knot spline),
+evaluated by ``splev`` on every sample. Every DN needs several IMFs, each
+of several sifting iterations, each of two envelopes, and a surrogate test
+up to 19 more DNs.
 
 :func:`not_a_knot_envelope` computes the same spline (it is unique: it
 differs from FITPACK's by rounding, about 1e-14 of the envelope) from one
