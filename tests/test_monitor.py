@@ -98,8 +98,9 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
         start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
     assert simulator.wait(timeout=90) == 0, simulator.output
     try:
-        wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2 and len(comfort.snapshot()) >= 5,
-                   timeout=30, message="two CDN status and DN messages, five comfort reports")
+        wait_until(lambda: len(status.snapshot()) >= 2 and len(dn.snapshot()) >= 2 and len(comfort.snapshot()) >= 5
+                   and levels_announced(status.snapshot(), alarms.snapshot()), timeout=30,
+                   message="two CDN status and DN messages, five comfort reports, the alarms of their levels")
     except AssertionError as error:
         raise AssertionError(f"{error}; monitor output:\n{monitor.output}") from None
     statuses, arrays = status.snapshot(), dn.snapshot()
@@ -109,6 +110,20 @@ def run_network(processes: list[RosProcess], listener: RosTestNode, scenario: Pa
     assert [c.name for c in arrays[0].channels][:3] == ["carbody_vertical_accel", "bogie_vertical_accel",
                                                        "suspension_magnet_vertical_accel"]
     return Run(monitor, statuses, alarms.snapshot(), comfort.snapshot(), accelerations.snapshot())
+
+
+def levels_announced(statuses: list[CdnStatus], alarms: list[CdnAlarm]) -> bool:
+    """Whether the latest alarm of each quantity carries the level of the latest status.
+
+    The monitor publishes an update's status before its alarms, and topics are not ordered with each other:
+    a status having arrived says nothing about the alarm of the same update.
+    """
+    if not statuses:
+        return False
+    last = statuses[-1]
+    expected = {"cdn": last.level, **dict(zip(last.component_names, last.component_levels, strict=True))}
+    latest = {alarm.source: alarm.level for alarm in alarms}
+    return all(latest.get(source) == level for source, level in expected.items())
 
 
 def stop(processes: list[RosProcess]) -> None:
