@@ -20,10 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .critical import Extrema, FloatArray, hermite_on_grid, refined_extrema
+from . import kernels
+from .critical import Extrema, FloatArray, hermite_on_grid
 
 #: Minimum number of proper extrema needed to fit an envelope spline.
-MIN_ENVELOPE_EXTREMA = 4
+MIN_ENVELOPE_EXTREMA = kernels.MIN_ENVELOPE_EXTREMA
 
 
 class QuadratureError(ValueError):
@@ -40,16 +41,6 @@ class Quadrature:
     iterations: int  #: normalisation passes used
 
 
-def _end_slope(h0: float, h1: float, m0: float, m1: float) -> float:
-    """SciPy's one-sided three-point end slope, kept shape-preserving."""
-    slope = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
-    if slope * m0 <= 0:
-        return 0.0
-    if m0 * m1 < 0 and abs(slope) > 3 * abs(m0):
-        return 3 * m0
-    return slope
-
-
 def pchip(t: FloatArray, v: FloatArray, samples: int) -> FloatArray:
     """SciPy's ``PchipInterpolator(t, v)(np.arange(samples))`` (to rounding), without its per-call overhead.
 
@@ -58,38 +49,13 @@ def pchip(t: FloatArray, v: FloatArray, samples: int) -> FloatArray:
     these sizes (a few hundred knots). Slopes are Fritsch-Butland's weighted
     harmonic means, zero where the data turn.
     """
-    h = np.diff(t)
-    if t.size < 3 or np.any(h <= 0):
-        raise QuadratureError("envelope knots must be at least 3 and strictly increasing")
-    delta = np.diff(v) / h
-    d = np.empty(t.size)
-    w1, w2 = 2 * h[1:] + h[:-1], h[1:] + 2 * h[:-1]
-    turning = (np.sign(delta[1:]) != np.sign(delta[:-1])) | (delta[1:] == 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        d[1:-1] = np.where(turning, 0.0, (w1 + w2) / (w1 / delta[:-1] + w2 / delta[1:]))
-    d[0] = _end_slope(float(h[0]), float(h[1]), float(delta[0]), float(delta[1]))
-    d[-1] = _end_slope(float(h[-1]), float(h[-2]), float(delta[-1]), float(delta[-2]))
-    return hermite_on_grid(t, v, d, 0.0, samples)
+    t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
+    if not kernels.knots_increasing(t):
+        raise QuadratureError(KNOTS_PROBLEM)
+    return hermite_on_grid(t, v, kernels.pchip_slopes(t, v), 0.0, samples)
 
 
-def _envelope(ext: Extrema, x: FloatArray) -> FloatArray:
-    """Monotone cubic (PCHIP) interpolant through |extrema|, mirrored about the end extrema.
-
-    Between two extrema the envelope stays between their heights.  A natural
-    cubic spline does not: next to a transient, where large extrema give way
-    to tiny ones, it overshoots by orders of magnitude, the amplitude (product
-    of the envelopes) follows, and one such stretch made a component DN read
-    50-700 instead of below 1.  On steady and modulated waves both read the
-    oracles alike.  Mirroring two extrema past each end keeps the ends tame.
-    Where the envelope still undershoots |x| it is raised to it, so that it
-    really envelops and no pass divides by a near-zero value.
-    """
-    t, v = ext.times, np.abs(ext.values)
-    t_all = np.concatenate([2 * t[0] - t[2:0:-1], t, 2 * t[-1] - t[-2:-4:-1]])
-    v_all = np.concatenate([v[2:0:-1], v, v[-2:-4:-1]])
-    env = pchip(t_all, v_all, x.size)
-    floor = 1e-3 * float(v.max())
-    return np.maximum(env, np.maximum(np.abs(x), floor))
+KNOTS_PROBLEM = "envelope knots must be at least 3 and strictly increasing"
 
 
 def normalise(
@@ -97,24 +63,27 @@ def normalise(
 ) -> tuple[FloatArray, FloatArray, int, Extrema]:
     """Iteratively divide by the extremum envelope until extrema are at +-1.
 
+    Each pass divides by a monotone cubic (PCHIP) interpolant through the
+    |proper extrema|, two of them mirrored past each end.  Between two
+    extrema the envelope stays between their heights.  A natural cubic
+    spline does not: next to a transient, where large extrema give way to
+    tiny ones, it overshoots by orders of magnitude, the amplitude (product
+    of the envelopes) follows, and one such stretch made a component DN read
+    50-700 instead of below 1.  On steady and modulated waves both read the
+    oracles alike.  Where the envelope still undershoots |x| it is raised to
+    it (and to 1e-3 of the highest extremum), so that it really envelops and
+    no pass divides by a near-zero value.
+
     Returns the normalised IMF (clipped to [-1, 1]), the amplitude (product of
     all envelopes), the number of passes and the final refined extrema.
     """
-    x = np.asarray(imf, dtype=float)
-    amplitude = np.ones_like(x)
-    ext = refined_extrema(x).proper()
-    passes = 0
-    while passes < max_iter:
-        if ext.count < MIN_ENVELOPE_EXTREMA:
-            raise QuadratureError(f"{ext.count} extrema, need {MIN_ENVELOPE_EXTREMA}")
-        if np.max(np.abs(np.abs(ext.values) - 1.0)) <= tol:
-            break
-        env = _envelope(ext, x)
-        x = x / env
-        amplitude = amplitude * env
-        passes += 1
-        ext = refined_extrema(x).proper()
-    return np.clip(x, -1.0, 1.0), amplitude, passes, ext
+    x_n, amplitude, passes, times, values, is_max, error, count = kernels.normalise(
+        np.asarray(imf, dtype=float), int(max_iter), float(tol))
+    if error == kernels.TOO_FEW_EXTREMA:
+        raise QuadratureError(f"{count} extrema, need {MIN_ENVELOPE_EXTREMA}")
+    if error == kernels.KNOTS_NOT_INCREASING:
+        raise QuadratureError(KNOTS_PROBLEM)
+    return x_n, amplitude, passes, Extrema(times, values, is_max)
 
 
 def _quadrant_sign(ext: Extrema, n: int) -> FloatArray:

@@ -1,0 +1,176 @@
+"""Compiled inner loops of the DN: refined extrema, the envelopes' cubics, amplitude normalisation.
+
+A DN of a monitor window (about 1600 samples) runs these some hundred times:
+the normalisation alone fits up to ten envelopes per IMF.  As NumPy
+expressions each step is a dozen array operations on a few hundred elements,
+so the time went into per-call overhead, not arithmetic (a profile of the
+slowest real-time update put 35 % of it in the normalisation).  Compiled,
+one normalisation is a few loops over the samples.
+
+The arithmetic is that of the NumPy expressions it replaces, operation for
+operation, so results agree to rounding.  Functions return error codes
+instead of raising: the callers in :mod:`critical` and :mod:`quadrature`
+turn them into the exceptions users see.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+_jit = numba.njit(cache=True, nogil=True)
+
+#: error codes of :func:`normalise`
+NORMALISED, TOO_FEW_EXTREMA, KNOTS_NOT_INCREASING = 0, 1, 2
+MIN_ENVELOPE_EXTREMA = 4  #: proper extrema needed to fit an envelope
+
+
+@_jit
+def refined_extrema(x):
+    """Interior local extrema (first sample of a plateau), time and height refined by a parabola.
+
+    Returns ``(times, values, is_max)``; times in samples.
+    """
+    n = x.size
+    times = np.empty(max(n - 2, 0))
+    values = np.empty(max(n - 2, 0))
+    is_max = np.empty(max(n - 2, 0), dtype=np.bool_)
+    count = 0
+    for i in range(1, n - 1):
+        left, right = x[i] - x[i - 1], x[i + 1] - x[i]
+        maximum = left > 0.0 and right <= 0.0
+        if not (maximum or (left < 0.0 and right >= 0.0)):
+            continue
+        y0, y1, y2 = x[i - 1], x[i], x[i + 1]
+        curvature = y0 - 2.0 * y1 + y2
+        delta = 0.5 * (y0 - y2) / curvature if curvature != 0.0 else 0.0
+        if delta < -0.5:
+            delta = -0.5
+        elif delta > 0.5:
+            delta = 0.5
+        times[count] = i + delta
+        values[count] = y1 - 0.25 * (y0 - y2) * delta
+        is_max[count] = maximum
+        count += 1
+    return times[:count], values[:count], is_max[:count]
+
+
+@_jit
+def proper(times, values, is_max):
+    """The maxima above zero and minima below zero: only these bound an oscillation about zero."""
+    keep = np.empty(times.size, dtype=np.bool_)
+    for k in range(times.size):
+        keep[k] = values[k] > 0.0 if is_max[k] else values[k] < 0.0
+    return times[keep], values[keep], is_max[keep]
+
+
+@_jit
+def hermite_on_grid(t, v, slopes, first, count):
+    """The piecewise cubic with values ``v`` and ``slopes`` at knots ``t``, at ``first + j`` for j < count.
+
+    Points before the first knot or past the last follow the end segments.
+    """
+    out = np.empty(count)
+    segments = t.size - 1
+    start = 0
+    for k in range(segments):
+        if k == segments - 1:
+            stop = count
+        else:
+            stop = min(max(math.ceil(t[k + 1] - first), 0), count)
+        h = t[k + 1] - t[k]
+        chord = (v[k + 1] - v[k]) / h
+        s0, s1 = slopes[k], slopes[k + 1]
+        c2 = (3.0 * chord - 2.0 * s0 - s1) / h
+        c3 = (s0 + s1 - 2.0 * chord) / (h * h)
+        for j in range(start, stop):
+            u = (j + first) - t[k]
+            out[j] = ((c3 * u + c2) * u + s0) * u + v[k]
+        start = max(start, stop)
+    return out
+
+
+@_jit
+def _end_slope(h0, h1, m0, m1):
+    """SciPy's one-sided three-point end slope of PCHIP, kept shape-preserving."""
+    slope = ((2 * h0 + h1) * m0 - h0 * m1) / (h0 + h1)
+    if slope * m0 <= 0:
+        return 0.0
+    if m0 * m1 < 0 and abs(slope) > 3 * abs(m0):
+        return 3 * m0
+    return slope
+
+
+@_jit
+def knots_increasing(t):
+    """Whether ``t`` has at least 3 knots, strictly increasing (what PCHIP needs)."""
+    if t.size < 3:
+        return False
+    for k in range(t.size - 1):
+        if not t[k + 1] - t[k] > 0.0:
+            return False
+    return True
+
+
+@_jit
+def pchip_slopes(t, v):
+    """Fritsch-Butland slopes of SciPy's PCHIP: weighted harmonic means, zero where the data turn."""
+    m = t.size
+    h = t[1:] - t[:-1]
+    delta = (v[1:] - v[:-1]) / h
+    d = np.empty(m)
+    for k in range(m - 2):
+        if np.sign(delta[k + 1]) != np.sign(delta[k]) or delta[k + 1] == 0:
+            d[k + 1] = 0.0
+        else:
+            w1, w2 = 2 * h[k + 1] + h[k], h[k + 1] + 2 * h[k]
+            d[k + 1] = (w1 + w2) / (w1 / delta[k] + w2 / delta[k + 1])
+    d[0] = _end_slope(h[0], h[1], delta[0], delta[1])
+    d[m - 1] = _end_slope(h[m - 2], h[m - 3], delta[m - 2], delta[m - 3])
+    return d
+
+
+@_jit
+def _mirrored(times, heights):
+    """Knots with two extrema mirrored past each end (keeps the envelope's ends tame)."""
+    n = times.size
+    t = np.empty(n + 4)
+    v = np.empty(n + 4)
+    t[2:n + 2], v[2:n + 2] = times, heights
+    for k in (1, 2):
+        t[2 - k], v[2 - k] = 2 * times[0] - times[k], heights[k]
+        t[n + 1 + k], v[n + 1 + k] = 2 * times[n - 1] - times[n - 1 - k], heights[n - 1 - k]
+    return t, v
+
+
+@_jit
+def normalise(imf, max_iter, tol):
+    """Divide by the PCHIP envelope of |proper extrema| until they sit at +-1 (see :mod:`quadrature`).
+
+    Returns ``(x clipped to [-1, 1], amplitude, passes, times, values, is_max, error, extrema)``:
+    the final proper extrema, and an error code with the extrema count it was found at.
+    """
+    x = imf.copy()
+    amplitude = np.ones(x.size)
+    times, values, is_max = proper(*refined_extrema(x))
+    passes = 0
+    while passes < max_iter:
+        if times.size < MIN_ENVELOPE_EXTREMA:
+            return x, amplitude, passes, times, values, is_max, TOO_FEW_EXTREMA, times.size
+        heights = np.abs(values)
+        if np.max(np.abs(heights - 1.0)) <= tol:
+            break
+        t, v = _mirrored(times, heights)
+        if not knots_increasing(t):
+            return x, amplitude, passes, times, values, is_max, KNOTS_NOT_INCREASING, times.size
+        envelope = hermite_on_grid(t, v, pchip_slopes(t, v), 0.0, x.size)
+        floor = 1e-3 * np.max(heights)
+        for j in range(x.size):
+            e = max(envelope[j], max(abs(x[j]), floor))
+            x[j] = x[j] / e
+            amplitude[j] = amplitude[j] * e
+        passes += 1
+        times, values, is_max = proper(*refined_extrema(x))
+    return np.minimum(np.maximum(x, -1.0), 1.0), amplitude, passes, times, values, is_max, NORMALISED, times.size
