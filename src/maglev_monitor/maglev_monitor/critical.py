@@ -53,10 +53,7 @@ def refined_extrema(x: FloatArray) -> Extrema:
 
 def zero_crossings(x: FloatArray) -> FloatArray:
     """Zero-crossing times by linear interpolation between straddling samples."""
-    neg = x < 0.0
-    i = np.flatnonzero(neg[:-1] != neg[1:])
-    a, b = x[i], x[i + 1]
-    return i + a / (a - b)
+    return kernels.zero_crossings(np.asarray(x, dtype=float))
 
 
 def hermite_on_grid(t: FloatArray, v: FloatArray, slopes: FloatArray, first: float, count: int) -> FloatArray:

@@ -30,8 +30,8 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 from scipy.signal import butter, sosfiltfilt
 
-from .critical import FloatArray, refined_extrema, zero_crossings
-from .envelope import fast_envelopes
+from .critical import FloatArray, hermite_on_grid, refined_extrema, zero_crossings
+from .envelope import fast_envelopes, knot_slopes
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
 
@@ -252,8 +252,12 @@ def upsample(x: FloatArray, factor: int) -> FloatArray:
     """
     if factor == 1:
         return x
-    fine = np.arange((x.size - 1) * factor + 1, dtype=float) / factor
-    return CubicSpline(np.arange(x.size, dtype=float), x)(fine)
+    fine = (x.size - 1) * factor + 1
+    if x.size < 4:
+        return CubicSpline(np.arange(x.size, dtype=float), x)(np.arange(fine, dtype=float) / factor)
+    # SciPy's default not-a-knot spline; in units of the fine grid, so that it is drawn on integers
+    knots = np.arange(x.size, dtype=float) * factor
+    return hermite_on_grid(knots, x, knot_slopes(knots, x), 0.0, fine)
 
 
 def imf_trim(imf: FloatArray, fs: float, params: DnParams) -> int:

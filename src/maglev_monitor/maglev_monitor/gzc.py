@@ -19,7 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .critical import FloatArray, refined_extrema, zero_crossings
+from . import kernels
+from .critical import FloatArray
 
 #: (start offset, end offset, weight) of the spans containing quarter i,
 #: i.e. the interval between critical points c[i] and c[i+1].
@@ -60,55 +61,13 @@ class GzcResult:
         return f, a
 
 
-def _critical_points(x: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Sorted critical times and |value| (0 for zero crossings)."""
-    ext = refined_extrema(x)
-    zc = zero_crossings(x)
-    times = np.concatenate([ext.times, zc])
-    mags = np.concatenate([np.abs(ext.values), np.zeros(zc.size)])
-    is_ext = np.concatenate([np.ones(ext.count, bool), np.zeros(zc.size, bool)])
-    order = np.argsort(times, kind="stable")
-    times, mags = times[order], np.where(is_ext[order], mags[order], np.nan)
-    # A sample exactly at zero next to a plateau can yield coincident points;
-    # keep one so that no span has zero length.
-    distinct = np.concatenate([[True], np.diff(times) > 1e-9])
-    return times[distinct], mags[distinct]
-
-
 def generalized_zero_crossing(x: FloatArray) -> GzcResult:
     """Local mean frequency and amplitude of an IMF, one value per quarter wave."""
-    c, mag = _critical_points(np.asarray(x, dtype=float))
-    m = c.size
-    if m < MIN_CRITICAL_POINTS:
-        raise GzcError(f"{m} critical points, need {MIN_CRITICAL_POINTS}")
-    # Prefix sums give the mean |extremum| of any span of critical points.
-    is_ext = ~np.isnan(mag)
-    cum_mag = np.concatenate([[0.0], np.cumsum(np.where(is_ext, mag, 0.0))])
-    cum_cnt = np.concatenate([[0], np.cumsum(is_ext)])
-    quarters = np.arange(m - 1)
-    f_sum = np.zeros(m - 1)
-    a_sum = np.zeros(m - 1)
-    f_w = np.zeros(m - 1)
-    a_w = np.zeros(m - 1)
-    for start, end, weight in _SPANS:
-        lo, hi = quarters + start, quarters + end
-        ok = (lo >= 0) & (hi < m)
-        lo, hi = lo[ok], hi[ok]
-        quarters_per_span = end - start
-        period = (c[hi] - c[lo]) * (4.0 / quarters_per_span)
-        f_sum[ok] += weight / period
-        f_w[ok] += weight
-        count = cum_cnt[hi + 1] - cum_cnt[lo]
-        has = count > 0
-        mean_mag = np.zeros_like(period)
-        mean_mag[has] = (cum_mag[hi + 1] - cum_mag[lo])[has] / count[has]
-        idx = np.flatnonzero(ok)[has]
-        a_sum[idx] += weight * mean_mag[has]
-        a_w[idx] += weight
-    with np.errstate(invalid="ignore", divide="ignore"):
-        amplitude = np.where(a_w > 0, a_sum / a_w, np.nan)
-    times = 0.5 * (c[:-1] + c[1:])
-    return GzcResult(times, f_sum / f_w, _fill_nan(amplitude))
+    c, heights = kernels.critical_points(np.asarray(x, dtype=float))
+    if c.size < MIN_CRITICAL_POINTS:
+        raise GzcError(f"{c.size} critical points, need {MIN_CRITICAL_POINTS}")
+    frequency, amplitude = kernels.quarter_wave_means(c, heights, _SPANS)
+    return GzcResult(0.5 * (c[:-1] + c[1:]), frequency, _fill_nan(amplitude))
 
 
 def _fill_nan(a: FloatArray) -> FloatArray:

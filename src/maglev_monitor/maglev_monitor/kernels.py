@@ -174,3 +174,78 @@ def normalise(imf, max_iter, tol):
         passes += 1
         times, values, is_max = proper(*refined_extrema(x))
     return np.minimum(np.maximum(x, -1.0), 1.0), amplitude, passes, times, values, is_max, NORMALISED, times.size
+
+
+@_jit
+def zero_crossings(x):
+    """Zero-crossing times (in samples) by linear interpolation between the straddling samples."""
+    out = np.empty(max(x.size - 1, 0))
+    count = 0
+    for i in range(x.size - 1):
+        if (x[i] < 0.0) != (x[i + 1] < 0.0):
+            a, b = x[i], x[i + 1]
+            out[count] = i + a / (a - b)
+            count += 1
+    return out[:count]
+
+
+@_jit
+def critical_points(x):
+    """Refined extrema and zero crossings in time order, with |height| (NaN for a crossing).
+
+    The two sequences are each in time order; merged extremum first on a tie.  Of points closer
+    than 1e-9 samples to the point before them (a sample exactly at zero next to a plateau) only the
+    first is kept, so that no span has zero length.
+    """
+    extremum_times, extremum_values, _ = refined_extrema(x)
+    crossings = zero_crossings(x)
+    total = extremum_times.size + crossings.size
+    times, heights = np.empty(total), np.empty(total)
+    i = j = kept = 0
+    previous = 0.0
+    for k in range(total):
+        if j >= crossings.size or (i < extremum_times.size and extremum_times[i] <= crossings[j]):
+            t, height = extremum_times[i], abs(extremum_values[i])
+            i += 1
+        else:
+            t, height = crossings[j], np.nan
+            j += 1
+        if k == 0 or t - previous > 1e-9:
+            times[kept], heights[kept] = t, height
+            kept += 1
+        previous = t
+    return times[:kept], heights[:kept]
+
+
+@_jit
+def quarter_wave_means(c, heights, spans):
+    """Weighted mean frequency (cycles per sample) and amplitude of each quarter wave (see :mod:`gzc`).
+
+    ``spans`` are (start offset, end offset, weight) of the spans containing a quarter, whose
+    estimates are summed in that order; prefix sums give the mean |extremum| of any span.
+    Amplitude is NaN where no span holds an extremum.
+    """
+    m = c.size
+    height_sum = np.zeros(m + 1)
+    extrema = np.zeros(m + 1, dtype=np.int64)
+    for k in range(m):
+        is_extremum = not np.isnan(heights[k])
+        height_sum[k + 1] = height_sum[k] + (heights[k] if is_extremum else 0.0)
+        extrema[k + 1] = extrema[k] + (1 if is_extremum else 0)
+    frequency, amplitude = np.empty(m - 1), np.empty(m - 1)
+    for q in range(m - 1):
+        f_sum = f_weight = a_sum = a_weight = 0.0
+        for start, end, weight in spans:
+            lo, hi = q + start, q + end
+            if lo < 0 or hi >= m:
+                continue
+            period = (c[hi] - c[lo]) * (4.0 / (end - start))
+            f_sum += weight / period
+            f_weight += weight
+            count = extrema[hi + 1] - extrema[lo]
+            if count > 0:
+                a_sum += weight * ((height_sum[hi + 1] - height_sum[lo]) / count)
+                a_weight += weight
+        frequency[q] = f_sum / f_weight
+        amplitude[q] = a_sum / a_weight if a_weight > 0 else np.nan
+    return frequency, amplitude
