@@ -95,6 +95,9 @@ colcon_build() {
     package="$(basename "$(dirname "$package")")"
     [[ -d "$ROOT/ros_ws/install/$package" ]] || { echo "[setup] colcon did not install $package"; false; }
   done
+  # numba compiles on first use and caches next to the installed module: do it once here
+  PYTHONPATH="$ROOT/ros_ws/install/maglev_monitor/lib/python3.11/site-packages" \
+    "$VENV/bin/python" -c 'from maglev_monitor.dn import compile_kernels; compile_kernels()'
   mark_done colcon "$BUILD_HASH"
 }
 

@@ -48,12 +48,12 @@ class Extrema:
 
 def refined_extrema(x: FloatArray) -> Extrema:
     """Local extrema (first sample of a plateau) with time and height refined by parabolic interpolation."""
-    return Extrema(*kernels.refined_extrema(np.asarray(x, dtype=float)))
+    return Extrema(*kernels.refined_extrema(np.ascontiguousarray(x, dtype=float)))
 
 
 def zero_crossings(x: FloatArray) -> FloatArray:
     """Zero-crossing times by linear interpolation between straddling samples."""
-    return kernels.zero_crossings(np.asarray(x, dtype=float))
+    return kernels.zero_crossings(np.ascontiguousarray(x, dtype=float))
 
 
 def hermite_on_grid(t: FloatArray, v: FloatArray, slopes: FloatArray, first: float, count: int) -> FloatArray:
@@ -64,4 +64,5 @@ def hermite_on_grid(t: FloatArray, v: FloatArray, slopes: FloatArray, first: flo
     evaluated with that segment's coefficients (compiled: the envelopes are
     drawn hundreds of times per update).
     """
-    return kernels.hermite_on_grid(t, v, slopes, float(first), int(count))
+    return kernels.hermite_on_grid(np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(v, dtype=float),
+                                   np.ascontiguousarray(slopes, dtype=float), float(first), int(count))

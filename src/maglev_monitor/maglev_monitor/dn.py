@@ -21,6 +21,7 @@ that a monitor reports the condition instead of a spurious alarm.
 from __future__ import annotations
 
 import logging
+import time
 import warnings
 from dataclasses import dataclass, field
 
@@ -334,6 +335,18 @@ def interior_shares(imfs: FloatArray, trims: list[int], min_kept: int) -> FloatA
             power[j] = float(np.mean(inner * inner))
     total = power.sum()
     return power / total if total > 0 else power
+
+
+def compile_kernels() -> float:
+    """Build the DN's compiled loops (or load them from numba's cache) with one DN; seconds taken.
+
+    Compiling takes some seconds of CPU, loading a fraction of one: done at
+    set-up and when a monitor starts, so that no first update waits for it.
+    """
+    started = time.perf_counter()
+    n = np.arange(1600, dtype=float)
+    signal_dn(np.cos(2 * np.pi * n / 23.0) + 0.3 * np.cos(2 * np.pi * n / 7.1), 200.0)
+    return time.perf_counter() - started
 
 
 def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None, sift_kind: str = "sift") -> DnResult:

@@ -63,7 +63,7 @@ class GzcResult:
 
 def generalized_zero_crossing(x: FloatArray) -> GzcResult:
     """Local mean frequency and amplitude of an IMF, one value per quarter wave."""
-    c, heights = kernels.critical_points(np.asarray(x, dtype=float))
+    c, heights = kernels.critical_points(np.ascontiguousarray(x, dtype=float))
     if c.size < MIN_CRITICAL_POINTS:
         raise GzcError(f"{c.size} critical points, need {MIN_CRITICAL_POINTS}")
     frequency, amplitude = kernels.quarter_wave_means(c, heights, _SPANS)

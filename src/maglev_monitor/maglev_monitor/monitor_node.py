@@ -57,7 +57,7 @@ from maglev_msgs.msg import (
 from .alarm import AlarmEvent, Level
 from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
-from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, describe_result
+from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, compile_kernels, describe_result
 from .gap_margin import GapAlarm, GapMargin, gap_margin_of
 from .messages import (
     ACCELERATIONS,
@@ -117,6 +117,9 @@ class MonitorNode(Node):
         self.receiving = False
         self.last_update: StreamUpdate | None = None
         self.latency_s: deque[float] = deque(maxlen=1000)  # wall s, window-end message -> published
+        compiled_s = compile_kernels()
+        if compiled_s > 1.0:
+            self.get_logger().info(f"compiled the DN's loops in {compiled_s:.1f} s (cached for the next start)")
         self._create_io()
         what = f"configuration {self.config_name or self.get_parameter('vehicle').value}" if self.config else \
             "the configuration of the layout's vehicle"

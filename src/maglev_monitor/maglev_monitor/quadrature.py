@@ -49,7 +49,7 @@ def pchip(t: FloatArray, v: FloatArray, samples: int) -> FloatArray:
     these sizes (a few hundred knots). Slopes are Fritsch-Butland's weighted
     harmonic means, zero where the data turn.
     """
-    t, v = np.asarray(t, dtype=float), np.asarray(v, dtype=float)
+    t, v = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(v, dtype=float)
     if not kernels.knots_increasing(t):
         raise QuadratureError(KNOTS_PROBLEM)
     return hermite_on_grid(t, v, kernels.pchip_slopes(t, v), 0.0, samples)
@@ -78,7 +78,7 @@ def normalise(
     all envelopes), the number of passes and the final refined extrema.
     """
     x_n, amplitude, passes, times, values, is_max, error, count = kernels.normalise(
-        np.asarray(imf, dtype=float), int(max_iter), float(tol))
+        np.ascontiguousarray(imf, dtype=float), int(max_iter), float(tol))
     if error == kernels.TOO_FEW_EXTREMA:
         raise QuadratureError(f"{count} extrema, need {MIN_ENVELOPE_EXTREMA}")
     if error == kernels.KNOTS_NOT_INCREASING:
