@@ -32,7 +32,7 @@ from scipy.interpolate import CubicSpline
 from scipy.signal import butter, sosfiltfilt
 
 from .critical import FloatArray, hermite_on_grid, refined_extrema, zero_crossings
-from .envelope import fast_envelopes, knot_slopes
+from .envelope import fast_sifting, knot_slopes
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
 
@@ -227,7 +227,7 @@ def sift(x: FloatArray, max_imfs: int, extend_fraction: float = 0.0, kind: str =
     ``mirror_extend``) and the IMFs cropped back to x's samples.
     """
     xe, offset = mirror_extend(x, extend_fraction)
-    with warnings.catch_warnings(), fast_envelopes():  # emd's spline envelopes, several times faster
+    with warnings.catch_warnings(), fast_sifting():  # emd's sift without its per-call overhead
         warnings.simplefilter("ignore")
         imfs = SIFTS[kind](xe, max_imfs)
     imfs = imfs[offset:offset + x.size]

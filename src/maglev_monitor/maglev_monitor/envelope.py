@@ -1,18 +1,20 @@
-"""The sifting's envelopes, interpolated at NumPy speed.
+"""The sifting's envelopes and extrema, without emd's per-call overhead.
 
 On long windows emd's sift spends most of its time drawing the upper and
 lower envelopes: an interpolating cubic spline through the extrema
 (FITPACK's ``splrep`` with no smoothing, i.e. the not-a-knot spline),
 evaluated by ``splev`` on every sample. Every DN needs several IMFs, each
 of several sifting iterations, each of two envelopes, and a surrogate test
-up to 19 more DNs.
+up to 19 more DNs. On the monitor's short decimated windows the extremum
+search (SciPy's ``argrelextrema``, twice per envelope pair) costs as much.
 
 :func:`not_a_knot_envelope` computes the same spline (it is unique: it
 differs from FITPACK's by rounding, about 1e-14 of the envelope) from one
 tridiagonal solve for the knot slopes and evaluates it in Hermite form on the
-integer grid, several times faster. :func:`fast_envelopes` puts it in place
-of emd's interpolation for the ``splrep`` method while a sift runs; emd's
-other methods and its short cases (fewer than four extrema) keep emd's own.
+integer grid, several times faster; the extrema come from a compiled loop,
+the very same samples. :func:`fast_sifting` puts both in place of emd's
+while a sift runs; emd's other interpolation methods, its short cases (fewer
+than four extrema) and its refined or thresholded extrema keep emd's own.
 """
 
 from __future__ import annotations
@@ -20,13 +22,17 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Iterator
 
+import emd.sift
 import numpy as np
 from emd import _sift_core
 from scipy.linalg.lapack import dgtsv
 
+from . import kernels
 from .critical import FloatArray, hermite_on_grid
 
-_EMD_INTERPOLATION = _sift_core._run_scipy_interp  # emd's own, for what is not replaced
+# emd's own, for what is not replaced
+_EMD_INTERPOLATION = _sift_core._run_scipy_interp
+_EMD_FIND_EXTREMA = _sift_core._find_extrema
 
 
 def knot_slopes(x: FloatArray, y: FloatArray) -> FloatArray:
@@ -80,11 +86,29 @@ def _interpolate(locs, pks, lenx, interp_method="splrep", trim=True):  # emd's s
     return not_a_knot_envelope(locs, pks, lenx, trim)
 
 
+def _find_extrema(X, peak_prom_thresh=None, parabolic_extrema=False):  # emd's signature
+    if peak_prom_thresh is not None or parabolic_extrema or np.ndim(X) != 1:
+        return _EMD_FIND_EXTREMA(X, peak_prom_thresh, parabolic_extrema)
+    locs = kernels.strict_maxima(np.ascontiguousarray(X, dtype=float))
+    if locs.size == 0:
+        return np.array([]), np.array([])  # as emd: float arrays
+    return locs, X[locs]
+
+
+#: emd's functions replaced while sifting: (module, name, replacement); emd's sift module imports
+#: _find_extrema by name, so it is replaced there too.
+_REPLACED = ((_sift_core, "_run_scipy_interp", _interpolate), (_sift_core, "_find_extrema", _find_extrema),
+             (emd.sift, "_find_extrema", _find_extrema))
+
+
 @contextlib.contextmanager
-def fast_envelopes() -> Iterator[None]:
-    """While inside, emd's sifts draw their spline envelopes with :func:`not_a_knot_envelope`."""
-    _sift_core._run_scipy_interp = _interpolate
+def fast_sifting() -> Iterator[None]:
+    """While inside, emd's sifts find extrema with :func:`strict_maxima` and draw :func:`not_a_knot_envelope`."""
+    originals = [getattr(module, name) for module, name, _ in _REPLACED]
+    for module, name, replacement in _REPLACED:
+        setattr(module, name, replacement)
     try:
         yield
     finally:
-        _sift_core._run_scipy_interp = _EMD_INTERPOLATION
+        for (module, name, _), original in zip(_REPLACED, originals, strict=True):
+            setattr(module, name, original)

@@ -249,3 +249,15 @@ def quarter_wave_means(c, heights, spans):
         frequency[q] = f_sum / f_weight
         amplitude[q] = a_sum / a_weight if a_weight > 0 else np.nan
     return frequency, amplitude
+
+
+@_jit
+def strict_maxima(x):
+    """Indices of the samples greater than both neighbours (SciPy's ``argrelextrema(x, np.greater)``)."""
+    out = np.empty(max(x.size - 2, 0), dtype=np.int64)
+    count = 0
+    for i in range(1, x.size - 1):
+        if x[i] > x[i - 1] and x[i] > x[i + 1]:
+            out[count] = i
+            count += 1
+    return out[:count]
