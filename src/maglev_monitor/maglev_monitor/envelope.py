@@ -33,6 +33,7 @@ from .critical import FloatArray, hermite_on_grid
 # emd's own, for what is not replaced
 _EMD_INTERPOLATION = _sift_core._run_scipy_interp
 _EMD_FIND_EXTREMA = _sift_core._find_extrema
+_EMD_PADDING = _sift_core._pad_extrema_rilling
 
 
 def knot_slopes(x: FloatArray, y: FloatArray) -> FloatArray:
@@ -87,23 +88,32 @@ def _interpolate(locs, pks, lenx, interp_method="splrep", trim=True):  # emd's s
 
 
 def _find_extrema(X, peak_prom_thresh=None, parabolic_extrema=False):  # emd's signature
-    if peak_prom_thresh is not None or parabolic_extrema or np.ndim(X) != 1:
+    column = np.shape(X)[1:] == (1,)  # emd's residual: the maxima along it, their rows
+    if peak_prom_thresh is not None or parabolic_extrema or not (np.ndim(X) == 1 or column):
         return _EMD_FIND_EXTREMA(X, peak_prom_thresh, parabolic_extrema)
-    locs = kernels.strict_maxima(np.ascontiguousarray(X, dtype=float))
+    locs = kernels.strict_maxima(np.ascontiguousarray(X[:, 0] if column else X, dtype=float))
     if locs.size == 0:
         return np.array([]), np.array([])  # as emd: float arrays
     return locs, X[locs]
 
 
+def _pad_extrema_rilling(indmin, indmax, X, pad_width):  # emd's signature
+    arrays = (np.asarray(indmin), np.asarray(indmax), np.asarray(X))
+    if [a.dtype for a in arrays] != [np.int64, np.int64, np.float64] or min(a.size for a in arrays[:2]) < 1:
+        return _EMD_PADDING(indmin, indmax, X, pad_width)
+    done, *padded = kernels.rilling_padding(*(np.ascontiguousarray(a) for a in arrays), int(pad_width))
+    return tuple(padded) if done else _EMD_PADDING(indmin, indmax, X, pad_width)
+
+
 #: emd's functions replaced while sifting: (module, name, replacement); emd's sift module imports
 #: _find_extrema by name, so it is replaced there too.
 _REPLACED = ((_sift_core, "_run_scipy_interp", _interpolate), (_sift_core, "_find_extrema", _find_extrema),
-             (emd.sift, "_find_extrema", _find_extrema))
+             (emd.sift, "_find_extrema", _find_extrema), (_sift_core, "_pad_extrema_rilling", _pad_extrema_rilling))
 
 
 @contextlib.contextmanager
 def fast_sifting() -> Iterator[None]:
-    """While inside, emd's sifts find extrema with :func:`strict_maxima` and draw :func:`not_a_knot_envelope`."""
+    """While inside, emd's sifts find and mirror extrema with compiled loops and draw :func:`not_a_knot_envelope`."""
     originals = [getattr(module, name) for module, name, _ in _REPLACED]
     for module, name, replacement in _REPLACED:
         setattr(module, name, replacement)

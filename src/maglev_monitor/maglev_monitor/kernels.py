@@ -261,3 +261,57 @@ def strict_maxima(x):
             out[count] = i
             count += 1
     return out[:count]
+
+
+@_jit
+def _reversed_with(first, extrema, last):
+    """``extrema`` reversed, with ``first`` before and/or ``last`` after it (-1: none)."""
+    head = np.full(1 if first >= 0 else 0, first, dtype=np.int64)
+    tail = np.full(1 if last >= 0 else 0, last, dtype=np.int64)
+    return np.concatenate((head, extrema[::-1].copy(), tail))
+
+
+@_jit
+def rilling_padding(indmin, indmax, x, pad_width):
+    """emd's ``_pad_extrema_rilling``: extrema mirrored past each end, branch for branch.
+
+    emd's slices are kept as they are, ``[-(pad_width - 2):]`` included (all
+    extrema when ``pad_width`` is 2).  Returns ``(done, tmin, xmin, tmax, xmax)``;
+    not done where emd would mirror a second time or fail, which its own code
+    then does, with its own messages.
+    """
+    n = x.size
+    nothing = np.empty(0, dtype=np.int64)
+    empty = np.empty(0)
+    if indmax[0] < indmin[0]:
+        if x[0] > x[indmin[0]]:
+            lmax, lmin, lsym = indmax[1:pad_width + 1][::-1].copy(), indmin[:pad_width][::-1].copy(), indmax[0]
+        else:
+            lmax, lmin, lsym = indmax[:pad_width][::-1].copy(), _reversed_with(-1, indmin[:pad_width - 1], 0), 0
+    else:
+        if x[0] > x[indmax[0]]:
+            lmax, lmin, lsym = indmax[:pad_width][::-1].copy(), indmin[1:pad_width + 1][::-1].copy(), indmin[0]
+        else:
+            lmin, lmax, lsym = indmin[:pad_width][::-1].copy(), _reversed_with(-1, indmax[:pad_width - 1], 0), 0
+    if indmax[-1] < indmin[-1]:
+        if x[n - 1] < x[indmax[-1]]:
+            rmax, rmin, rsym = indmax[-pad_width:][::-1].copy(), indmin[-pad_width - 1:-1][::-1].copy(), indmin[-1]
+        else:
+            rmax = _reversed_with(n - 1, indmax[-(pad_width - 2):], -1)
+            rmin, rsym = indmin[-(pad_width - 1):][::-1].copy(), n - 1
+    else:
+        if x[n - 1] > x[indmin[-1]]:
+            rmax, rmin, rsym = indmax[-pad_width - 1:-1][::-1].copy(), indmin[-pad_width:][::-1].copy(), indmax[-1]
+        else:
+            rmax = indmax[-(pad_width - 1):][::-1].copy()
+            rmin, rsym = _reversed_with(n - 1, indmin[-(pad_width - 2):], -1), n - 1
+    if lmin.size == 0 or lmax.size == 0 or rmin.size == 0 or rmax.size == 0:
+        return False, nothing, empty, nothing, empty
+    tlmin, tlmax, trmin, trmax = 2 * lsym - lmin, 2 * lsym - lmax, 2 * rsym - rmin, 2 * rsym - rmax
+    if tlmin[0] >= 0 or tlmax[0] >= 0 or trmin[-1] <= n - 1 or trmax[-1] <= n - 1:
+        return False, nothing, empty, nothing, empty
+    tmin = np.concatenate((tlmin, indmin, trmin))
+    tmax = np.concatenate((tlmax, indmax, trmax))
+    xmin = np.concatenate((x[lmin], x[indmin], x[rmin]))
+    xmax = np.concatenate((x[lmax], x[indmax], x[rmax]))
+    return True, tmin, xmin, tmax, xmax

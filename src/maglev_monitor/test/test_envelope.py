@@ -7,7 +7,13 @@ import numpy as np
 import pytest
 from emd import _sift_core
 
-from maglev_monitor.envelope import _EMD_FIND_EXTREMA, _EMD_INTERPOLATION, fast_sifting, not_a_knot_envelope
+from maglev_monitor.envelope import (
+    _EMD_FIND_EXTREMA,
+    _EMD_INTERPOLATION,
+    _EMD_PADDING,
+    fast_sifting,
+    not_a_knot_envelope,
+)
 
 
 def knots(rng: np.random.Generator, samples: int, count: int) -> np.ndarray:
@@ -62,7 +68,7 @@ def test_the_extrema_are_emds_samples_exactly() -> None:
     cases += [np.array([1.0, np.nan, 0.0, 2.0, 1.0]), np.array([2.0, 2.0, 2.0]), rng.normal(size=5000)]
     with fast_sifting():
         for x in cases:
-            for signal in (x, -x):
+            for signal in (x, -x, x[:, np.newaxis]):  # emd also looks for the extrema of a residual column
                 locs, values = _sift_core._find_extrema(signal)
                 expected_locs, expected_values = _EMD_FIND_EXTREMA(signal)
                 assert np.array_equal(locs, expected_locs) and np.array_equal(values, expected_values, equal_nan=True)
@@ -70,3 +76,37 @@ def test_the_extrema_are_emds_samples_exactly() -> None:
         refined = _sift_core._find_extrema(cases[-1], parabolic_extrema=True)  # emd's own
     expected = _EMD_FIND_EXTREMA(cases[-1], parabolic_extrema=True)
     assert all(np.array_equal(a, b) for a, b in zip(refined, expected, strict=True))
+
+
+def test_the_mirrored_extrema_are_emds_exactly() -> None:
+    """emd's Rilling padding, every branch at both ends, and emd's own where it mirrors twice or fails."""
+    rng = np.random.default_rng(7)
+    compiled = passed_on = 0
+    for size in [*rng.integers(4, 40, size=400), 2000]:
+        x = np.round(rng.normal(size=int(size)), 1)  # ties and plateaus
+        indmax, indmin = _EMD_FIND_EXTREMA(x)[0], _EMD_FIND_EXTREMA(-x)[0]
+        if min(indmax.size, indmin.size) < 2:
+            continue
+        for pad_width in (1, 2, 3):
+            try:
+                expected = _EMD_PADDING(indmin, indmax, x, pad_width)
+            except (ValueError, IndexError) as error:
+                expected = error
+            with fast_sifting():
+                try:
+                    got = _sift_core._pad_extrema_rilling(indmin, indmax, x, pad_width)
+                except (ValueError, IndexError) as error:
+                    got = error
+            if isinstance(expected, Exception):
+                assert type(got) is type(expected) and str(got) == str(expected)
+                passed_on += 1
+                continue
+            assert all(np.array_equal(a, b) and a.dtype == b.dtype for a, b in zip(got, expected, strict=True))
+            compiled += done_by_kernel(indmin, indmax, x, pad_width)
+    assert compiled > 300 and passed_on > 0  # both paths were taken
+
+
+def done_by_kernel(indmin: np.ndarray, indmax: np.ndarray, x: np.ndarray, pad_width: int) -> bool:
+    from maglev_monitor import kernels
+
+    return bool(kernels.rilling_padding(indmin, indmax, x, pad_width)[0])
