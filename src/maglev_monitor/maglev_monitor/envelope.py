@@ -25,7 +25,6 @@ from collections.abc import Iterator
 import emd.sift
 import numpy as np
 from emd import _sift_core
-from scipy.linalg.lapack import dgtsv
 
 from . import kernels
 from .critical import FloatArray, hermite_on_grid
@@ -39,28 +38,12 @@ _EMD_PADDING = _sift_core._pad_extrema_rilling
 def knot_slopes(x: FloatArray, y: FloatArray) -> FloatArray:
     """The not-a-knot cubic spline's first derivative at each of (at least four) knots.
 
-    One tridiagonal solve (LAPACK's ``gtsv`` called directly: the generic
-    banded solver's checks cost more than the solve at these sizes).
+    One tridiagonal solve (LAPACK's ``gtsv``, compiled: the call overhead of
+    SciPy's solvers cost more than the solve at these sizes).
     """
-    h = np.diff(x)
-    slope = np.diff(y) / h
-    below, diagonal, above = np.empty(x.size - 1), np.empty(x.size), np.empty(x.size - 1)
-    rhs = np.empty(x.size)
-    diagonal[1:-1] = 2.0 * (h[:-1] + h[1:])
-    above[1:] = h[:-1]
-    below[:-1] = h[1:]
-    rhs[1:-1] = 3.0 * (h[1:] * slope[:-1] + h[:-1] * slope[1:])
-    # Not-a-knot: the third derivative is continuous at the second and the second-last knot.
-    span = x[2] - x[0]
-    diagonal[0], above[0] = h[1], span
-    rhs[0] = ((h[0] + 2.0 * span) * h[1] * slope[0] + h[0] ** 2 * slope[1]) / span
-    span = x[-1] - x[-3]
-    diagonal[-1], below[-1] = h[-2], span
-    rhs[-1] = (h[-1] ** 2 * slope[-2] + (2.0 * span + h[-1]) * h[-2] * slope[-1]) / span
-    *_, slopes, info = dgtsv(below, diagonal, above, rhs, overwrite_dl=True, overwrite_d=True, overwrite_du=True,
-                             overwrite_b=True)
+    slopes, info = kernels.not_a_knot_slopes(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float))
     if info != 0:
-        raise ValueError(f"the envelope's spline system is singular (LAPACK gtsv info {info})")
+        raise ValueError(f"the envelope's spline system is singular (zero pivot in row {info})")
     return slopes
 
 

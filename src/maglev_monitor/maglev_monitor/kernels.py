@@ -315,3 +315,63 @@ def rilling_padding(indmin, indmax, x, pad_width):
     xmin = np.concatenate((x[lmin], x[indmin], x[rmin]))
     xmax = np.concatenate((x[lmax], x[indmax], x[rmax]))
     return True, tmin, xmin, tmax, xmax
+
+
+@_jit
+def tridiagonal_solve(below, diagonal, above, rhs):
+    """LAPACK's ``gtsv`` for one right-hand side (Gaussian elimination with partial pivoting), in place.
+
+    Returns ``(solution, info)``; info > 0 is the 1-based row of a zero pivot, as LAPACK's.
+    """
+    n = diagonal.size
+    for i in range(n - 1):
+        if abs(diagonal[i]) >= abs(below[i]):
+            if diagonal[i] == 0.0:
+                return rhs, i + 1
+            fact = below[i] / diagonal[i]
+            diagonal[i + 1] -= fact * above[i]
+            rhs[i + 1] -= fact * rhs[i]
+            below[i] = 0.0
+        else:  # interchange rows i and i + 1
+            fact = diagonal[i] / below[i]
+            diagonal[i] = below[i]
+            temp = diagonal[i + 1]
+            diagonal[i + 1] = above[i] - fact * temp
+            if i < n - 2:
+                below[i] = above[i + 1]
+                above[i + 1] = -fact * below[i]
+            above[i] = temp
+            temp = rhs[i]
+            rhs[i] = rhs[i + 1]
+            rhs[i + 1] = temp - fact * rhs[i + 1]
+    if diagonal[n - 1] == 0.0:
+        return rhs, n
+    rhs[n - 1] /= diagonal[n - 1]
+    if n > 1:
+        rhs[n - 2] = (rhs[n - 2] - above[n - 2] * rhs[n - 1]) / diagonal[n - 2]
+    for i in range(n - 3, -1, -1):
+        rhs[i] = (rhs[i] - above[i] * rhs[i + 1] - below[i] * rhs[i + 2]) / diagonal[i]
+    return rhs, 0
+
+
+@_jit
+def not_a_knot_slopes(x, y):
+    """The not-a-knot cubic spline's first derivative at each of (at least four) knots; and LAPACK's info.
+
+    The third derivative is continuous at the second and the second-last knot.
+    """
+    n = x.size
+    h = x[1:] - x[:-1]
+    slope = (y[1:] - y[:-1]) / h
+    below, diagonal, above, rhs = np.empty(n - 1), np.empty(n), np.empty(n - 1), np.empty(n)
+    diagonal[1:-1] = 2.0 * (h[:-1] + h[1:])
+    above[1:] = h[:-1]
+    below[:-1] = h[1:]
+    rhs[1:-1] = 3.0 * (h[1:] * slope[:-1] + h[:-1] * slope[1:])
+    span = x[2] - x[0]
+    diagonal[0], above[0] = h[1], span
+    rhs[0] = ((h[0] + 2.0 * span) * h[1] * slope[0] + h[0] ** 2 * slope[1]) / span
+    span = x[n - 1] - x[n - 3]
+    diagonal[n - 1], below[n - 2] = h[n - 3], span
+    rhs[n - 1] = (h[n - 2] ** 2 * slope[n - 3] + (2.0 * span + h[n - 2]) * h[n - 3] * slope[n - 2]) / span
+    return tridiagonal_solve(below, diagonal, above, rhs)

@@ -58,3 +58,20 @@ def test_normalisation_puts_every_extremum_at_one_or_says_why_it_cannot() -> Non
     assert np.max(np.abs(x)) <= 1.0 and np.allclose(x * amplitude, imf, atol=2e-3)
     with pytest.raises(QuadratureError, match="3 extrema, need 4"):
         normalise(np.cos(2 * np.pi * np.arange(40) / 20.0))
+
+
+def test_the_tridiagonal_solve_is_lapacks_with_its_pivoting_and_its_singular_rows() -> None:
+    from scipy.linalg.lapack import dgtsv
+
+    rng = np.random.default_rng(8)
+    for n in [*rng.integers(2, 60, size=300), 500]:
+        below, above = rng.normal(size=n - 1), rng.normal(size=n - 1)
+        diagonal, rhs = rng.normal(size=n), rng.normal(size=n)
+        diagonal[rng.random(n) < 0.2] *= 1e-3  # small pivots: rows interchanged
+        *_, expected, info = dgtsv(below, diagonal, above, rhs)
+        got, got_info = kernels.tridiagonal_solve(below.copy(), diagonal.copy(), above.copy(), rhs.copy())
+        assert got_info == info
+        if info == 0:
+            assert np.allclose(got, expected, rtol=1e-9, atol=1e-9 * np.max(np.abs(expected)))
+    singular = kernels.tridiagonal_solve(np.zeros(2), np.array([0.0, 1.0, 1.0]), np.ones(2), np.ones(3))[1]
+    assert singular == dgtsv(np.zeros(2), np.array([0.0, 1.0, 1.0]), np.ones(2), np.ones(3))[-1] == 1
