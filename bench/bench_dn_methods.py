@@ -191,7 +191,7 @@ def realtime(hops: int = 8) -> dict[str, object]:
             monitor.close()
             label = method + (f", {workers} workers" if workers > 1 else "") + track
             out[label] = {"wall_ms_median": 1e3 * float(np.median(walls)), "wall_ms_max": 1e3 * float(np.max(walls)),
-                          "updates": len(walls)}
+                          "updates": len(walls), "wall_ms": [round(1e3 * w) for w in walls]}
     out["plain_loop_ms_after"] = plain_loop_ms()
     print(json.dumps(out, indent=1))
     return out

@@ -34,7 +34,7 @@ from .alarm import AlarmEvent, AlarmStateMachine, Level
 from .cdn import CdnResult, combine
 from .config import MonitorConfig, load_config
 from .critical import FloatArray
-from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window
+from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window, compile_kernels
 from .methods import DnMethod, SurrogateTest, decides
 
 #: Source name of the CDN in alarm events and level maps.
@@ -230,7 +230,7 @@ class Monitor:
         if self._pool is None:
             # forkserver: a process with DDS threads must not fork its workers
             self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("forkserver"),
-                                             initializer=_leave_interrupts_to_the_parent)
+                                             initializer=_start_worker)
         return self._pool
 
     def close(self) -> None:
@@ -264,9 +264,13 @@ class Monitor:
         return self.samples_seen >= window and (self.samples_seen - window) % hop == 0
 
 
-def _leave_interrupts_to_the_parent() -> None:
-    """A worker ignores Ctrl-C: the monitor that owns it ends it (a terminal sends SIGINT to the whole group)."""
+def _start_worker() -> None:
+    """A worker ignores Ctrl-C: the monitor that owns it ends it (a terminal sends SIGINT to the whole group).
+
+    It loads the compiled DN loops before its first job, so that no later update waits for them.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    compile_kernels()
 
 
 @lru_cache(maxsize=8)
