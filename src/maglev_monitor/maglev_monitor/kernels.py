@@ -1,16 +1,18 @@
-"""Compiled inner loops of the DN: refined extrema, the envelopes' cubics, amplitude normalisation.
+"""Compiled inner loops of the DN: extrema, zero crossings, the envelopes' cubics, normalisation, GZC.
 
 A DN of a monitor window (about 1600 samples) runs these some hundred times:
-the normalisation alone fits up to ten envelopes per IMF.  As NumPy
+the normalisation alone fits up to ten envelopes per IMF, and every sifting
+iteration finds, mirrors and interpolates the extrema twice.  As NumPy
 expressions each step is a dozen array operations on a few hundred elements,
 so the time went into per-call overhead, not arithmetic (a profile of the
 slowest real-time update put 35 % of it in the normalisation).  Compiled,
 one normalisation is a few loops over the samples.
 
-The arithmetic is that of the NumPy expressions it replaces, operation for
-operation, so results agree to rounding.  Functions return error codes
-instead of raising: the callers in :mod:`critical` and :mod:`quadrature`
-turn them into the exceptions users see.
+The arithmetic is that of the NumPy (and LAPACK) code it replaces,
+operation for operation, so results agree to rounding.  Functions return
+error codes instead of raising: the callers in :mod:`critical`,
+:mod:`quadrature`, :mod:`gzc` and :mod:`envelope` turn them into the
+exceptions users see, or hand the case back to emd's own code.
 """
 
 from __future__ import annotations

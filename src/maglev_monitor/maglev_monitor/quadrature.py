@@ -41,21 +41,20 @@ class Quadrature:
     iterations: int  #: normalisation passes used
 
 
+KNOTS_PROBLEM = "envelope knots must be at least 3 and strictly increasing"
+
+
 def pchip(t: FloatArray, v: FloatArray, samples: int) -> FloatArray:
     """SciPy's ``PchipInterpolator(t, v)(np.arange(samples))`` (to rounding), without its per-call overhead.
 
-    The envelope is fitted up to ten times per IMF and window; SciPy's input
-    checks and piecewise-polynomial set-up cost more than the arithmetic at
-    these sizes (a few hundred knots). Slopes are Fritsch-Butland's weighted
-    harmonic means, zero where the data turn.
+    The monotone envelope :func:`normalise` draws (inside its compiled loop,
+    from the same kernels), on its own: what tests hold to SciPy's. Slopes
+    are Fritsch-Butland's weighted harmonic means, zero where the data turn.
     """
     t, v = np.ascontiguousarray(t, dtype=float), np.ascontiguousarray(v, dtype=float)
     if not kernels.knots_increasing(t):
         raise QuadratureError(KNOTS_PROBLEM)
     return hermite_on_grid(t, v, kernels.pchip_slopes(t, v), 0.0, samples)
-
-
-KNOTS_PROBLEM = "envelope knots must be at least 3 and strictly increasing"
 
 
 def normalise(
