@@ -1,7 +1,7 @@
 """Test-run isolation shared by every test in the repository.
 
-Each pytest run reserves its own ROS_DOMAIN_ID (a lock file per id, held for
-the whole run) and keeps DDS discovery on this host, so two runs at the same
+Each pytest run (and each pytest-xdist worker) reserves its own ROS_DOMAIN_ID
+(a lock file per id, held for the whole run) and keeps DDS discovery on this host, so two runs at the same
 time on one machine, or a user's own ROS graph, never hear each other.
 """
 
@@ -64,7 +64,9 @@ def measure_pace() -> float:
 def pytest_configure(config: object) -> None:
     if _PACE_VARIABLE not in os.environ:
         os.environ[_PACE_VARIABLE] = f"{measure_pace():.2f}"
-    if "MAGLEV_TEST_DOMAIN_ID" not in os.environ:
+    # A pytest-xdist worker inherits the controller's environment: it takes an id of its own,
+    # or two workers' system tests would share a domain.
+    if "MAGLEV_TEST_DOMAIN_ID" not in os.environ or "PYTEST_XDIST_WORKER" in os.environ:
         os.environ["MAGLEV_TEST_DOMAIN_ID"] = str(_reserve_domain_id())
     os.environ["ROS_DOMAIN_ID"] = os.environ["MAGLEV_TEST_DOMAIN_ID"]
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"

@@ -14,7 +14,7 @@ from bagtools import info_counts as counts
 from bagtools import recoverable
 from pace import scaled
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosnode import RosTestNode
 from rosproc import run_to_end, wait_until
 from std_msgs.msg import String
@@ -51,6 +51,37 @@ def test_record_all_counts_every_published_message(start, tmp_path: Path, stop_s
     assert (len(files) > 1) == split
     messages = [m.data for m in BagReader(bag).messages(["/burst"])]
     assert messages[0] == serialize_message(String(data="burst 0" + "x" * 200))
+
+
+def test_recorder_shows_as_one_node_and_stamps_messages_when_they_arrived(start, tmp_path: Path) -> None:
+    """The recorder's polled subscriptions sit on a hidden node: ``node list`` shows it with ``-a`` only.
+    Each message carries the middleware's receive time: within the recording, in order of arrival."""
+    bag = tmp_path / "bag"
+    recorder = start("ros2", "bag", "record", "/burst", "-o", str(bag))
+    recorder.wait_for_line("Recording to")
+
+    def nodes(*flags: str) -> list[str]:
+        code, output = run_to_end("ros2", "node", "list", *flags)
+        assert code == 0, output
+        return output.split()
+
+    # Both nodes share one participant: a listing that knows one knows the other.
+    wait_until(lambda: "/rosbag2_recorder" in nodes(), timeout=60, interval=0.5,
+               message="/rosbag2_recorder in `ros2 node list`")
+    assert "/_rosbag2_recorder_inbox" not in nodes()
+    wait_until(lambda: {"/rosbag2_recorder", "/_rosbag2_recorder_inbox"} <= set(nodes("-a")), timeout=60,
+               interval=0.5, message="the recorder and its hidden inbox node in `ros2 node list -a`")
+    before_ns = time.time_ns()
+    code, output = burst(300)
+    assert code == 0, output
+    assert recorder.stop(signal.SIGINT) == 0, recorder.output
+    after_ns = time.time_ns()
+    stamps = [m.timestamp_ns for m in BagReader(bag).messages(["/burst"])]
+    assert len(stamps) == 300
+    assert before_ns <= stamps[0] and stamps[-1] <= after_ns
+    assert stamps == sorted(stamps)
+    texts = [deserialize_message(m.data, String).data for m in BagReader(bag).messages(["/burst"])]
+    assert texts == [f"burst {k}" for k in range(300)]
 
 
 def test_sigkill_then_reindex_recovers_the_messages_so_far(start, tmp_path: Path) -> None:

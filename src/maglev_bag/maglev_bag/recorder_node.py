@@ -1,7 +1,12 @@
 """``recorder``: records topics as raw CDR into a rosbag2 directory (MCAP storage).
 
 Messages are never deserialized: the subscription hands over the CDR bytes
-and they go to the bag as they are. Topics are discovered by polling the
+and they go to the bag as they are, stamped with the time the middleware
+received them. The subscriptions live on a hidden node that no executor
+watches, and a timer takes what has arrived every ``TAKE_PERIOD_S``: a
+message then costs no wake-up of this process, which would otherwise compete
+with the nodes it records for the CPU at every sample of a 1 kHz topic.
+Topics are discovered by polling the
 graph, so publishers that appear after the start are recorded too. Each
 topic is subscribed with a QoS every publisher can serve (transient-local
 when all publishers latch, so latched messages are captured) and the
@@ -13,12 +18,12 @@ SIGKILL can lose (``ros2 bag reindex`` recovers the rest).
 from __future__ import annotations
 
 import re
-import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from datetime import datetime
 
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
+from rclpy.subscription import Subscription
 
 from maglev_bag import msgdef
 from maglev_bag.errors import BagError
@@ -29,6 +34,8 @@ from maglev_common.counting import PublisherMatches
 from maglev_common.runtime import StartupError, run_nodes
 
 SUBSCRIPTION_DEPTH = 1000  # absorbs bursts while the writer is busy
+TAKE_PERIOD_S = 0.01  # how often arrived messages are taken and written
+INBOX_NODE = "_rosbag2_recorder_inbox"  # hidden (leading underscore): holds the subscriptions
 
 
 def default_bag_name() -> str:
@@ -59,11 +66,13 @@ class Recorder(Node):
                                      max_bag_duration_ns=int(max_duration * 1e9), compression=compression)
         except BagError as error:
             raise StartupError(str(error)) from None
-        self._recorded: dict[str, object] = {}
+        self._inbox = Node(INBOX_NODE, context=self.context)  # never added to an executor: polled
+        self._recorded: dict[str, Subscription] = {}
         self._matches = PublisherMatches(self.get_logger())
         self._skipped: set[str] = set()
         self._closed = False
         self.create_timer(polling, self._discover)
+        self.create_timer(TAKE_PERIOD_S, self._take_arrived)
         self.create_timer(flush, self._writer.flush)
         self.get_logger().info(f"Recording to '{output}'; listening for topics...")
         self._discover()
@@ -106,10 +115,17 @@ class Recorder(Node):
         offered = [profile_dict(p.qos_profile) for p in publishers]
         type_hash = str(getattr(publishers[0], "topic_type_hash", "") or "")
         self._writer.add_topic(TopicInfo(topic, type_name, offered, type_hash), self._definition(type_name))
-        self._recorded[topic] = self.create_subscription(
-            cls, topic, lambda data, name=topic: self._writer.write(name, time.time_ns(), data),
-            matching_qos(offered, SUBSCRIPTION_DEPTH, keep_all=True), raw=True)
+        self._recorded[topic] = self._inbox.create_subscription(
+            cls, topic, _taken_by_poll, matching_qos(offered, SUBSCRIPTION_DEPTH, keep_all=True), raw=True)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
+
+    def _take_arrived(self) -> None:
+        """Write every message that has arrived, all topics merged in the order they were received."""
+        arrived = [(info["received_timestamp"], topic, data)
+                   for topic, subscription in self._recorded.items() for data, info in _take_all(subscription)]
+        arrived.sort(key=lambda message: message[0])
+        for received_ns, topic, data in arrived:
+            self._writer.write(topic, received_ns, data)
 
     def _definition(self, type_name: str) -> str:
         try:
@@ -123,12 +139,25 @@ class Recorder(Node):
         if self._closed:
             return
         self._closed = True
+        self._take_arrived()
         for subscription in self._recorded.values():
-            self.destroy_subscription(subscription)
+            self._inbox.destroy_subscription(subscription)
+        self._inbox.destroy_node()
         metadata = self._writer.close()
         counts = ", ".join(f"{t.name}: {t.message_count}" for t in metadata.topics) or "no topics"
         self.get_logger().info(f"Recorded {metadata.message_count} messages in {len(metadata.files)} "
                                f"file(s) of '{self._writer.path}' ({counts})")
+
+
+def _taken_by_poll(_data: bytes) -> None:
+    """The inbox's subscriptions are drained by ``Recorder._take_arrived``, never called back."""
+
+
+def _take_all(subscription: Subscription) -> Iterator[tuple[bytes, dict]]:
+    """Take the subscription's waiting messages (serialized) with their message info."""
+    with subscription.handle:
+        while (taken := subscription.handle.take_message(subscription.msg_type, True)) is not None:
+            yield taken
 
 
 def main(argv: Sequence[str] | None = None) -> int:

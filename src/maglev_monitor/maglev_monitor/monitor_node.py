@@ -36,6 +36,7 @@ from collections.abc import Sequence
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile
 from std_msgs.msg import Header
@@ -409,4 +410,5 @@ def comfort_message(report: ComfortReport, frame: str) -> RideComfort:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``ros2 run maglev_monitor monitor``."""
-    return run_nodes(lambda _args: [MonitorNode()], argv)
+    # The events executor: the default one's wait-set rebuild per callback was a third of the node's CPU.
+    return run_nodes(lambda _args: [MonitorNode()], argv, executor=EventsExecutor())

@@ -17,6 +17,7 @@ def add_arguments(verbs: argparse._SubParsersAction) -> None:
     )
     parser.set_defaults(handler=lambda _options: parser.print_help() or 0)
     listing = commands.add_parser("list", help="Output a list of available nodes")
+    listing.add_argument("-a", "--all", action="store_true", help="Display all nodes even hidden ones")
     listing.add_argument("-c", "--count-nodes", action="store_true", help="Only display the number of nodes discovered")
     listing.add_argument(
         "--spin-time", type=float, default=DEFAULT_SPIN_TIME, help="Spin time in seconds to wait for discovery"
@@ -38,7 +39,8 @@ def full_name(name: str, namespace: str) -> str:
 
 def node_list(options: argparse.Namespace) -> int:
     with graph_node(options.spin_time) as node:
-        names = sorted({full_name(n, ns) for n, ns in node.get_node_names_and_namespaces() if not is_own(node, n)})
+        names = sorted({full_name(n, ns) for n, ns in node.get_node_names_and_namespaces()
+                        if not is_own(node, n) and (options.all or not n.startswith("_"))})
     if options.count_nodes:
         print(len(names))
     else:
