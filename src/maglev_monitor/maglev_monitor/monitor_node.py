@@ -69,7 +69,7 @@ from .messages import (
     layout_of,
 )
 from .methods import method_problem
-from .rolling import CDN_SOURCE
+from .rolling import CDN_SOURCE, prepare_workers
 from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
 
@@ -118,6 +118,8 @@ class MonitorNode(Node):
         self.receiving = False
         self.last_update: StreamUpdate | None = None
         self.latency_s: deque[float] = deque(maxlen=1000)  # wall s, window-end message -> published
+        if self._workers() > 1:
+            prepare_workers()  # before the subscriptions: a run starts once its workers are ready
         compiled_s = compile_kernels()
         if compiled_s > 1.0:
             self.get_logger().info(f"compiled the DN's loops in {compiled_s:.1f} s (cached for the next start)")

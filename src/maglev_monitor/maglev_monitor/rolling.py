@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import dataclasses
 import multiprocessing
+import multiprocessing.forkserver
 import signal
 import time as _time
 from collections.abc import Mapping
@@ -262,6 +263,30 @@ class Monitor:
     def _at_hop(self) -> bool:
         window, hop = self.config.window_samples, self.config.hop_samples
         return self.samples_seen >= window and (self.samples_seen - window) % hop == 0
+
+
+#: What the forkserver imports before it forks a worker: the DN code and its compiled loops.
+WORKER_PRELOAD = "maglev_monitor.worker_preload"
+
+
+def prepare_workers() -> None:
+    """Start the server that forks the DN workers, with the DN code and its compiled loops loaded.
+
+    Otherwise the first update of a run starts the workers, and each spends seconds of CPU on
+    imports and on loading the loops while the network it watches runs on the same cores. A
+    worker forked from the prepared server starts in milliseconds. Returns once the server is
+    ready (its first fork has run); a server already running is used as it is.
+    """
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload([WORKER_PRELOAD])
+    multiprocessing.forkserver.ensure_running()
+    first = context.Process(target=_nothing)
+    first.start()
+    first.join()
+
+
+def _nothing() -> None:
+    """The first fork of a prepared server: it runs once the server has imported its preload."""
 
 
 def _start_worker() -> None:

@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import dataclasses
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -188,3 +191,32 @@ def test_a_surrogate_pass_counts_from_the_second_window_in_a_row() -> None:
     assert values == [(0.0, NOT_SIGNIFICANT), (0.3, VALID), (0.3, VALID), (0.0, NOT_SIGNIFICANT), (0.3, VALID),
                       (0.3, VALID)]
     assert load_config("hs77").dn.surrogate_persist == 2 == load_config("ls20").dn.surrogate_persist
+
+
+PRELOAD_CHECK = """
+import multiprocessing, sys
+from concurrent.futures import ProcessPoolExecutor
+from maglev_monitor import rolling
+
+def state():
+    from maglev_monitor import kernels
+    return rolling.WORKER_PRELOAD in sys.modules, len(kernels.refined_extrema.signatures)
+
+if __name__ == "__main__":
+    rolling.prepare_workers()
+    with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("forkserver")) as pool:
+        print(*pool.submit(state).result())
+"""
+
+
+def test_prepared_workers_start_with_the_dn_code_and_its_compiled_loops_loaded(tmp_path) -> None:
+    """A worker forked after ``prepare_workers`` has the preload imported and the loops compiled before its
+    first job (a fresh interpreter: a forkserver already running would be used as it is)."""
+    script = tmp_path / "check.py"
+    script.write_text(PRELOAD_CHECK)
+    pace = float(os.environ.get("MAGLEV_TEST_PACE", "1"))
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300 * pace,
+                          env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert done.returncode == 0, done.stderr
+    imported, compiled = done.stdout.split()
+    assert imported == "True" and int(compiled) >= 1
