@@ -98,6 +98,8 @@ colcon_build() {
   # numba compiles on first use and caches next to the installed module: do it once here
   PYTHONPATH="$ROOT/ros_ws/install/maglev_monitor/lib/python3.11/site-packages" \
     "$VENV/bin/python" -c 'from maglev_monitor.dn import compile_kernels; compile_kernels()'
+  PYTHONPATH="$ROOT/ros_ws/install/maglev_control/lib/python3.11/site-packages" \
+    "$VENV/bin/python" -c 'from maglev_control.pid_kernel import warm_up; warm_up()'
   mark_done colcon "$BUILD_HASH"
 }
 

@@ -124,19 +124,20 @@ _BANK_COLUMNS = {
 
 
 class PIDBank:
-    """Many :class:`CascadePID` evaluated together with numpy, same results bit for bit.
+    """Many :class:`CascadePID` evaluated together in one compiled loop, same results bit for bit.
 
-    Every elementwise numpy operation here is the same correctly rounded IEEE
-    operation, in the same order, as in :meth:`CascadePID.update`.
+    The loop (:mod:`maglev_control.pid_kernel`) does the same correctly rounded
+    IEEE operations, in the same order, as :meth:`CascadePID.update`.
     """
 
     def __init__(self, params: Sequence[PIDParams]) -> None:
         import numpy as np  # only the bank needs numpy
 
         self._np = np
-        col = lambda f: np.array([f(p) for p in params], dtype=np.float64)  # noqa: E731
-        for name, get in _BANK_COLUMNS.items():
-            setattr(self, name, col(get))
+        # One row per column, in the order the compiled law reads them; the named columns are views.
+        self.table = np.array([[get(p) for p in params] for get in _BANK_COLUMNS.values()], dtype=np.float64)
+        for row, name in enumerate(_BANK_COLUMNS):
+            setattr(self, name, self.table[row])
         self.integral = np.zeros(len(params))
         self.last_current_reference = self.i0.copy()  # A, limited i_ref of the last update
 
@@ -147,16 +148,12 @@ class PIDBank:
 
     def update(self, gap, gap_rate, accel, current):
         """Voltages of all points (numpy array) from per-point sensor arrays."""
+        from .pid_kernel import pid_update  # numba: only the bank needs it
+
         np = self._np
-        e = gap - self.d0
-        integ = self.integral + e * self.dt
-        i_ref = self.i0 + self.kp * e + self.kd * gap_rate + self.ki * integ + self.ka * accel
-        i_cmd = np.minimum(np.maximum(i_ref, self.imin), self.imax)
-        self.last_current_reference = i_cmd
-        u = self.r * i_cmd + self.kc * (i_cmd - current)
-        u_cmd = np.minimum(np.maximum(u, -self.umax), self.umax)
-        high = (i_ref > self.imax) | (u > self.umax)
-        low = (i_ref < self.imin) | (u < -self.umax)
-        freeze = (high & (e > 0.0)) | (low & (e < 0.0))
-        self.integral = np.where(freeze, self.integral, integ)
-        return u_cmd
+        voltage, current_reference = np.empty(len(self.integral)), np.empty(len(self.integral))
+        doubles = np.ascontiguousarray
+        pid_update(doubles(gap, np.float64), doubles(gap_rate, np.float64), doubles(accel, np.float64),
+                   doubles(current, np.float64), self.table, self.integral, voltage, current_reference)
+        self.last_current_reference = current_reference
+        return voltage

@@ -34,6 +34,7 @@ from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_control.answers import BankAnswer, ControlPointAnswer
 from maglev_control.gains import GAIN_KEYS, GainSet, load_gains
 from maglev_control.pid import CascadePID, Gains, PIDBank, PIDParams
+from maglev_control.pid_kernel import warm_up
 from maglev_msgs.msg import ControlPoint, ControlVoltage, ControlVoltageBatch, SensorFrame, VehicleLayout
 
 KIND_NAMES = {ControlPoint.KIND_LEVITATION: "levitation", ControlPoint.KIND_GUIDANCE: "guidance"}
@@ -177,6 +178,7 @@ class PidContainer(Node):
         self.declare_parameter("partition", "0/1", ParameterDescriptor(
             description="'i/n': host the i-th of n equal contiguous slices of the chosen points"))
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
+        warm_up()  # the compiled law loaded before the first frame, which must not wait for it
         self.children: list[PidControllerNode] = []
         self.bank: BankAnswer | None = None
         self._frame_id = ""  # the vehicle's name, which every frame carries

@@ -36,9 +36,9 @@ def test_limits_and_anti_windup() -> None:
     assert pid.update(0.01, 0.0, 0.0, 35.0) == pytest.approx(0.5 * 35.0)
 
 
-def test_bank_and_compiled_form_are_bit_identical() -> None:
-    from maglev_sim.kernel import pid_update
-
+def test_compiled_bank_equals_the_scalar_law_bit_for_bit() -> None:
+    """The bank's compiled loop against one CascadePID per point: voltages, current references and
+    integrals, with limits and anti-windup active (large gap errors), on writable and read-only inputs."""
     rng = np.random.default_rng(7)
     gains = load_gains("hs77")
     params = [PIDParams(gains=gains.by_kind["levitation"], nominal_gap=0.01, nominal_current=30 + k,
@@ -46,21 +46,21 @@ def test_bank_and_compiled_form_are_bit_identical() -> None:
               for k in range(20)]
     scalars = [CascadePID(p) for p in params]
     bank = PIDBank(params)
-    compiled = PIDBank(params)
-    pid = (compiled.d0, compiled.dt, compiled.i0, compiled.kp, compiled.kd, compiled.ki, compiled.ka,
-           compiled.imin, compiled.imax, compiled.r, compiled.kc, compiled.umax)
-    u3 = np.empty(20)
-    for _ in range(500):
+    limited = 0
+    for step in range(500):
         gap = 0.01 + rng.normal(0, 2e-4, 20) * rng.choice([1, 30], 20)
         rate, acc, cur = rng.normal(0, 1e-2, 20), rng.normal(0, 1, 20), 30 + rng.normal(0, 3, 20)
         u1 = np.array([c.update(float(gap[k]), float(rate[k]), float(acc[k]), float(cur[k]))
                        for k, c in enumerate(scalars)])
+        if step % 2:  # a container reads its sensors as read-only views of the received bytes
+            for values in (gap, rate, acc, cur):
+                values.setflags(write=False)
         u2 = bank.update(gap, rate, acc, cur)
-        pid_update(gap, rate, acc, cur, pid, compiled.integral, u3)
         np.testing.assert_array_equal(u1, u2)
-        np.testing.assert_array_equal(u1, u3)
+        np.testing.assert_array_equal([c.last_current_reference for c in scalars], bank.last_current_reference)
+        limited += int(np.sum(np.abs(u1) == 300.0))
     np.testing.assert_array_equal([c.integral for c in scalars], bank.integral)
-    np.testing.assert_array_equal(bank.integral, compiled.integral)
+    assert limited > 0  # the voltage limit (and with it the anti-windup) took part
 
 
 def test_set_params_keeps_integral() -> None:

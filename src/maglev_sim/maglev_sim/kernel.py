@@ -19,6 +19,8 @@ import math
 import numba
 import numpy as np
 
+from maglev_control.pid_kernel import pid_update
+
 # columns of the per-control-point parameter matrix
 P_DELTA0, P_SIGN, P_C, P_N, P_MMF, P_GX, P_R, P_IMIN, P_IMAX, P_UMAX, P_W, P_X0, P_GAPMAX = range(13)
 P_LIN, P_I0 = 13, 14  # linearised twin: flag (> 0) and the operating current
@@ -262,23 +264,6 @@ def frame_values(y, deriv, work, n, m, gmat, smat, accel, body):
 
 
 @_jit
-def pid_update(gap, rate, acc, cur, pid, integral, u):
-    """Cascade PID of every point; the operation sequence of ``CascadePID.update``."""
-    d0, dt, i0, kp, kd, ki, ka, imin, imax, r, kc, umax = pid
-    for k in range(gap.shape[0]):
-        e = gap[k] - d0[k]
-        integ = integral[k] + e * dt[k]
-        i_ref = i0[k] + kp[k] * e + kd[k] * rate[k] + ki[k] * integ + ka[k] * acc[k]
-        i_cmd = min(max(i_ref, imin[k]), imax[k])
-        v = r[k] * i_cmd + kc[k] * (i_cmd - cur[k])
-        u[k] = min(max(v, -umax[k]), umax[k])
-        high = i_ref > imax[k] or v > umax[k]
-        low = i_ref < imin[k] or v < -umax[k]
-        if not ((high and e > 0.0) or (low and e < 0.0)):
-            integral[k] = integ
-
-
-@_jit
 def run_loop(y, step0, nsteps, period, nsub, h, deriv, work, n, m, minv, fpre, kmat, cmat, gmat,
              jmat, par, ipar, speed, track, magnets_on, smat, pid, integral, every, rec):
     """``nsteps`` control steps of sample -> controllers -> advance, all compiled.
@@ -293,6 +278,7 @@ def run_loop(y, step0, nsteps, period, nsub, h, deriv, work, n, m, minv, fpre, k
     body = np.empty(smat[2].shape[0] - 1)
     cur = np.empty(m)
     u = np.empty(m)
+    i_cmd = np.empty(m)
     nrec = 0
     nb = body.shape[0] // 2
     for j in range(nsteps):
@@ -300,7 +286,7 @@ def run_loop(y, step0, nsteps, period, nsub, h, deriv, work, n, m, minv, fpre, k
         frame_values(y, deriv, work, n, m, gmat, smat, accel, body)
         for k in range(m):
             cur[k] = y[2 * n + k]
-        pid_update(work[0], work[1], accel, cur, pid, integral, u)
+        pid_update(work[0], work[1], accel, cur, pid, integral, u, i_cmd)
         if step % every == 0 and nrec < r_t.shape[0]:
             r_t[nrec] = step * period
             for k in range(m):

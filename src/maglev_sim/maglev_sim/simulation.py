@@ -418,15 +418,13 @@ class Simulation:
         """:meth:`run_with_bank` for the monolithic scheme (a Python RK4 over vehicle and
         beam modes; the reference, not fast), with the bank's compiled control law."""
         n, m = self.model.n_dof, self.model.n_cp
-        pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
-               bank.imax, bank.r, bank.kc, bank.umax)
-        accel, body, u = np.empty(m), np.empty(2 * len(self.model.bodies)), np.empty(m)
+        accel, body, u, i_cmd = np.empty(m), np.empty(2 * len(self.model.bodies)), np.empty(m), np.empty(m)
         nrec = 0
         for _ in range(nsteps):
             kernel.frame_values(self.y, self._deriv, self._work, n, m, self.system.gmat,
                                 self._smat, accel, body)
             cur = self.y[2 * n:].copy()
-            kernel.pid_update(self._work[0], self._work[1], accel, cur, pid, bank.integral, u)
+            kernel.pid_update(self._work[0], self._work[1], accel, cur, bank.table, bank.integral, u, i_cmd)
             if self.step % every == 0 and nrec < rec[0].shape[0]:
                 values = (self.time, self._work[0], self._work[1], accel, cur, u, self._work[2],
                           self._work[3], body[1::2], body[0::2])
@@ -462,8 +460,7 @@ class Simulation:
             raise RuntimeError("the compiled loop feeds the controllers the truth: with sensors use sample/advance")
         if self.guideway is not None and self.guideway.scheme == "monolithic":
             return self._run_coupled(bank, nsteps, every, rec)
-        pid = (bank.d0, bank.dt, bank.i0, bank.kp, bank.kd, bank.ki, bank.ka, bank.imin,
-               bank.imax, bank.r, bank.kc, bank.umax)
+        pid = bank.table
         if self.guideway is not None:
             status, k, steps, done, nrec = self.guideway.run_fused(pid, bank.integral, nsteps,
                                                                    every, rec)
