@@ -1,8 +1,9 @@
 """Test-run isolation shared by every test in the repository.
 
 Each pytest run (and each pytest-xdist worker) reserves its own ROS_DOMAIN_ID
-(a lock file per id, held for the whole run) and keeps DDS discovery on this host, so two runs at the same
-time on one machine, or a user's own ROS graph, never hear each other.
+(a lock file per id, held for the whole run) and keeps DDS discovery on this
+host, so two runs at the same time on one machine, or a user's own ROS graph,
+never hear each other.
 """
 
 from __future__ import annotations

@@ -100,6 +100,8 @@ colcon_build() {
     "$VENV/bin/python" -c 'from maglev_monitor.dn import compile_kernels; compile_kernels()'
   PYTHONPATH="$ROOT/ros_ws/install/maglev_control/lib/python3.11/site-packages" \
     "$VENV/bin/python" -c 'from maglev_control.pid_kernel import warm_up; warm_up()'
+  PYTHONPATH="$ROOT/ros_ws/install/maglev_sim/lib/python3.11/site-packages:$ROOT/ros_ws/install/maglev_common/lib/python3.11/site-packages:$ROOT/ros_ws/install/maglev_control/lib/python3.11/site-packages" \
+    "$VENV/bin/python" -c 'from maglev_sim.replies import warm_up; warm_up()'
   mark_done colcon "$BUILD_HASH"
 }
 

@@ -133,7 +133,9 @@ class PIDBank:
     def __init__(self, params: Sequence[PIDParams]) -> None:
         import numpy as np  # only the bank needs numpy
 
-        self._np = np
+        from .pid_kernel import pid_update  # numba: only the bank needs it
+
+        self._np, self._pid_update = np, pid_update
         # One row per column, in the order the compiled law reads them; the named columns are views.
         self.table = np.array([[get(p) for p in params] for get in _BANK_COLUMNS.values()], dtype=np.float64)
         for row, name in enumerate(_BANK_COLUMNS):
@@ -148,12 +150,10 @@ class PIDBank:
 
     def update(self, gap, gap_rate, accel, current):
         """Voltages of all points (numpy array) from per-point sensor arrays."""
-        from .pid_kernel import pid_update  # numba: only the bank needs it
-
         np = self._np
         voltage, current_reference = np.empty(len(self.integral)), np.empty(len(self.integral))
         doubles = np.ascontiguousarray
-        pid_update(doubles(gap, np.float64), doubles(gap_rate, np.float64), doubles(accel, np.float64),
-                   doubles(current, np.float64), self.table, self.integral, voltage, current_reference)
+        self._pid_update(doubles(gap, np.float64), doubles(gap_rate, np.float64), doubles(accel, np.float64),
+                         doubles(current, np.float64), self.table, self.integral, voltage, current_reference)
         self.last_current_reference = current_reference
         return voltage

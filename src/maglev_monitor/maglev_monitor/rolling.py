@@ -19,6 +19,7 @@ import dataclasses
 import multiprocessing
 import multiprocessing.forkserver
 import signal
+import sys
 import time as _time
 from collections.abc import Mapping
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -292,10 +293,12 @@ def _nothing() -> None:
 def _start_worker() -> None:
     """A worker ignores Ctrl-C: the monitor that owns it ends it (a terminal sends SIGINT to the whole group).
 
-    It loads the compiled DN loops before its first job, so that no later update waits for them.
+    It loads the compiled DN loops before its first job, so that no later update waits for them,
+    unless it was forked from a prepared server, which loaded them already.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    compile_kernels()
+    if WORKER_PRELOAD not in sys.modules:
+        compile_kernels()
 
 
 @lru_cache(maxsize=8)

@@ -75,6 +75,8 @@ from maglev_msgs.msg import (
     VehicleLayout,
 )
 from maglev_sim.batching import Batch, SampleBatcher
+from maglev_sim.replies import ReplyBook
+from maglev_sim.replies import warm_up as warm_up_replies
 from maglev_sim.scenario import Scenario, load_scenario
 from maglev_sim.simulation import SensorFrame as PhysicsFrame
 from maglev_sim.simulation import Simulation
@@ -116,49 +118,6 @@ def layout_message(scenario: Scenario, sim: Simulation) -> VehicleLayout:
     )
 
 
-class ReplyBook:
-    """Which control points answered the current step, and what was refused.
-
-    Keeps the voltages of the current step and the last voltage of each point
-    (the hold used in real-time mode), plus the counters the diagnostics show.
-    """
-
-    def __init__(self, n_points: int, initial_voltage: np.ndarray) -> None:
-        self.n = n_points
-        self.voltage = initial_voltage.astype(np.float64).copy()
-        self.voltage_step = np.full(n_points, -1, dtype=np.int64)  # frame the held voltage answers
-        self.reply_step = np.full(n_points, -1, dtype=np.int64)  # latest frame each point answered at all
-        self.answered = np.zeros(n_points, dtype=bool)
-        self.last_answer_wall = np.full(n_points, time.monotonic())
-        self.counts = {"replies": 0, "stale": 0, "late": 0, "rejected_nan": 0, "rejected_unknown": 0}
-
-    def new_step(self) -> None:
-        self.answered[:] = False
-
-    def take(self, step: int, current_step: int, points: np.ndarray, voltages: np.ndarray) -> None:
-        """Record replies to frame ``step``; refuse NaN and unknown ids; count stale ones."""
-        points = np.asarray(points, dtype=np.intp)
-        voltages = np.asarray(voltages, dtype=np.float64)
-        if not (len(points) and points.max() < self.n and points.min() >= 0 and np.isfinite(voltages).all()):
-            known = (points >= 0) & (points < self.n)
-            finite = known & np.isfinite(voltages)
-            self.counts["rejected_unknown"] += int(np.count_nonzero(~known))
-            self.counts["rejected_nan"] += int(np.count_nonzero(known & ~finite))
-            points, voltages = points[finite], voltages[finite]
-        self.last_answer_wall[points] = time.monotonic()
-        if step != current_step:
-            self.reply_step[points] = np.maximum(self.reply_step[points], step)
-            self.counts["stale"] += len(points)
-        else:  # the usual case: an answer to the frame being waited on
-            self.reply_step[points] = step
-            self.counts["replies"] += len(points)
-            self.answered[points] = True
-        if current_step >= step:
-            # the newest answer is the one to hold (a late one counts in real-time mode)
-            newer = step > self.voltage_step[points]
-            self.voltage[points[newer]], self.voltage_step[points[newer]] = voltages[newer], step
-
-
 class SimulatorNode(Node):
     """Owns the physics; translates between it and the topics."""
 
@@ -174,6 +133,7 @@ class SimulatorNode(Node):
         self.calibration_steps = self._positive_int("calibration_steps") if self.mode == "realtime" else 1
         self.standby = make_bank(self.sim.layout, self.scenario.gains)
         self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
+        warm_up_replies()  # the first answer must not wait for the compiler
         self.faulted = np.zeros(self.sim.n_cp, dtype=bool)
         self.standby_voltage = self.sim.nominal_voltage.astype(np.float64).copy()
         self.fault_step = np.zeros(self.sim.n_cp, dtype=np.int64)  # step at which each point was faulted
@@ -430,8 +390,14 @@ class SimulatorNode(Node):
             return
         self.guideway_counts["guideway_answers"] += 1
         self.guideway_answer = (np.array(w), np.array(rate))
-        if bool(np.all(self.book.answered | self.faulted)):
+        if self._all_in():
             self._step()
+
+    def _all_in(self) -> bool:
+        """Every control point answered the current frame or is driven by the standby."""
+        if self.book.all_answered:
+            return True
+        return bool(np.all(self.book.answered | self.faulted))
 
     def _guideway_waiting(self) -> bool:
         """Whether this step still waits for the guideway node."""
@@ -443,13 +409,14 @@ class SimulatorNode(Node):
         self.book.take(step, self.sim.step, points, voltages)
         # Any answer to a frame sent since the fault counts: a restarted node is usually a
         # step behind while the others keep the run going without it.
-        rejoined = np.flatnonzero(self.faulted & (self.book.reply_step >= self.fault_step))
+        rejoined = np.flatnonzero(self.faulted & (self.book.reply_step >= self.fault_step)) \
+            if self.faulted.any() else ()
         for point in rejoined:
             self.faulted[point] = False
             text = f"control point {point} {self.names[point]} answers again and takes over from the standby"
             self.get_logger().info(text)
             self._event(SimulationEvent.CONTROLLER_REJOINED, text, int(point))
-        if not bool(np.all(self.book.answered | self.faulted)) or self._guideway_waiting():
+        if not self._all_in() or self._guideway_waiting():
             return
         if self._lockstep_now():
             self._step()
@@ -534,7 +501,7 @@ class SimulatorNode(Node):
             self._step()
         elif now - self.last_send_wall >= float(self.get_parameter("resend_period").value):
             self.last_send_wall = now
-            if not bool(np.all(self.book.answered | self.faulted)):
+            if not self._all_in():
                 self.frame_publisher.publish(self.frame_bytes)
             if self._guideway_waiting():
                 self.load_publisher.publish(self.load_bytes)
