@@ -301,7 +301,11 @@ def stamp_of(message) -> int:
     return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
 
 
-def test_window_longer_than_allowed_is_a_startup_error(start) -> None:
-    monitor = start(*monitor_command("vehicle:=hs77", "hop:=6.0"))
+@pytest.mark.parametrize(("parameter", "message"), [
+    ("hop:=6.0", "monitor configuration: parameters: hop_s: 6.0 exceeds window_s 4.0"),
+    ("worker_niceness:=25", "monitor parameter worker_niceness: 25: must be 0 to 19"),
+])
+def test_bad_parameter_is_a_startup_error_naming_it(start, parameter: str, message: str) -> None:
+    monitor = start(*monitor_command("vehicle:=hs77", parameter))
     assert monitor.wait(timeout=30) == 2
-    assert "monitor configuration: parameters: hop_s: 6.0 exceeds window_s 4.0" in monitor.output
+    assert message in monitor.output

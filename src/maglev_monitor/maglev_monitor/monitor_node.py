@@ -24,7 +24,9 @@ published before this reader's side of the match completed still arrive.
 Parameters: ``config`` (packaged name such as ``hs77`` or a YAML path; empty:
 the packaged one for the layout's vehicle), ``vehicle`` (choose the packaged
 config without waiting for the layout), ``window`` / ``hop`` (s, 0 = the
-configuration's), ``max_gap_fill`` (lost steps bridged by interpolation).
+configuration's), ``max_gap_fill`` (lost steps bridged by interpolation),
+``workers`` (DN processes) and ``worker_niceness`` (their lower priority: the
+DN updates yield the CPU to the simulator and the controllers).
 """
 
 from __future__ import annotations
@@ -69,11 +71,12 @@ from .messages import (
     layout_of,
 )
 from .methods import method_problem
-from .rolling import CDN_SOURCE, prepare_workers
+from .rolling import CDN_SOURCE, MAX_NICENESS, prepare_workers
 from .sources import SourceError
 from .stream import StreamMonitor, StreamUpdate
 
 DISCOVERY_PERIOD_S = 0.1  # how often to look for the vibration publishers until both are subscribed
+DEFAULT_WORKER_NICENESS = 10  # DN bursts yield to the loop; 10 is what nice(1) adds by default
 MAX_QUEUED = 120_000  # messages held while waiting for the layout (60 s of both streams at 1 kHz)
 DIAGNOSTIC_LEVELS = {Level.NORMAL: DiagnosticStatus.OK, Level.WARNING: DiagnosticStatus.WARN,
                      Level.CRITICAL: DiagnosticStatus.ERROR}
@@ -118,6 +121,7 @@ class MonitorNode(Node):
         self.receiving = False
         self.last_update: StreamUpdate | None = None
         self.latency_s: deque[float] = deque(maxlen=1000)  # wall s, window-end message -> published
+        self._worker_niceness()  # a bad value fails at start, not at the layout
         if self._workers() > 1:
             prepare_workers()  # before the subscriptions: a run starts once its workers are ready
         compiled_s = compile_kernels()
@@ -147,6 +151,9 @@ class MonitorNode(Node):
         declare("workers", 2, ParameterDescriptor(
             description="processes analysing the channels of an update in parallel (the machine's cores, so an "
                         "update ends within its hop); 1 = in the node's own process"))
+        declare("worker_niceness", DEFAULT_WORKER_NICENESS, ParameterDescriptor(
+            description="nice value added to the DN workers (0-19): an update waits for the control loop on a "
+                        "busy machine instead of delaying it; 0 = the monitor's own priority"))
         declare("max_gap_fill", 5, ParameterDescriptor(
             description="lost steps up to this many are bridged by linear interpolation; longer gaps read invalid"))
 
@@ -200,7 +207,7 @@ class MonitorNode(Node):
         try:
             config = self.config or self._config_for(layout.vehicle)
             self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value),
-                                        self._workers())
+                                        self._workers(), self._worker_niceness())
             self.gap_margin = gap_margin_of(layout, config.gap_margin)
         except (StartupError, SourceError) as error:
             self._fatal(str(error))
@@ -219,6 +226,12 @@ class MonitorNode(Node):
         if workers < 1:
             raise StartupError(f"monitor parameter workers: {workers}: must be at least 1")
         return workers
+
+    def _worker_niceness(self) -> int:
+        niceness = int(self.get_parameter("worker_niceness").value)
+        if not 0 <= niceness <= MAX_NICENESS:
+            raise StartupError(f"monitor parameter worker_niceness: {niceness}: must be 0 to {MAX_NICENESS}")
+        return niceness
 
     def _config_for(self, vehicle: str) -> MonitorConfig:
         config = self._load_config(vehicle)

@@ -10,7 +10,10 @@ channel names and publish the returned updates.
 The channels' DNs are independent, so ``workers`` > 1 analyses them in that
 many worker processes, and the surrogate DNs of a window's significance test
 with them (the monitor node uses the machine's cores, so an update finishes
-within its hop); the results are the same as in one process.
+within its hop); the results are the same as in one process. The workers
+can run at a lower scheduling priority (``worker_niceness``): an update is a
+burst of work every hop, and on a busy machine it should wait for the control
+loop it watches, not the other way round.
 """
 
 from __future__ import annotations
@@ -18,6 +21,7 @@ from __future__ import annotations
 import dataclasses
 import multiprocessing
 import multiprocessing.forkserver
+import os
 import signal
 import sys
 import time as _time
@@ -104,12 +108,16 @@ class MonitorUpdate:
 class Monitor:
     """Rolling DN per channel, CDN and alarms, fed blocks of samples."""
 
-    def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0, workers: int = 1) -> None:
+    def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0, workers: int = 1,
+                 worker_niceness: int = 0) -> None:
         if workers < 1:
             raise ValueError(f"workers must be at least 1, got {workers}")
+        if not 0 <= worker_niceness <= MAX_NICENESS:
+            raise ValueError(f"worker_niceness must be 0 to {MAX_NICENESS}, got {worker_niceness}")
         self.config = config or load_config()
         self.start_time = start_time
         self.workers = workers
+        self.worker_niceness = worker_niceness
         self._pool: Executor | None = None
         n = self.config.window_samples
         self._buffers = {c.name: RingBuffer(n) for c in self.config.channels}
@@ -232,7 +240,7 @@ class Monitor:
         if self._pool is None:
             # forkserver: a process with DDS threads must not fork its workers
             self._pool = ProcessPoolExecutor(self.workers, mp_context=multiprocessing.get_context("forkserver"),
-                                             initializer=_start_worker)
+                                             initializer=_start_worker, initargs=(self.worker_niceness,))
         return self._pool
 
     def close(self) -> None:
@@ -266,6 +274,9 @@ class Monitor:
         return self.samples_seen >= window and (self.samples_seen - window) % hop == 0
 
 
+#: The lowest priority a worker can take (POSIX nice values run from 0, the default, to 19).
+MAX_NICENESS = 19
+
 #: What the forkserver imports before it forks a worker: the DN code and its compiled loops.
 WORKER_PRELOAD = "maglev_monitor.worker_preload"
 
@@ -290,13 +301,16 @@ def _nothing() -> None:
     """The first fork of a prepared server: it runs once the server has imported its preload."""
 
 
-def _start_worker() -> None:
+def _start_worker(niceness: int = 0) -> None:
     """A worker ignores Ctrl-C: the monitor that owns it ends it (a terminal sends SIGINT to the whole group).
 
-    It loads the compiled DN loops before its first job, so that no later update waits for them,
-    unless it was forked from a prepared server, which loaded them already.
+    It lowers its priority by ``niceness`` (relative to the forkserver, which has the monitor's), and
+    loads the compiled DN loops before its first job, so that no later update waits for them, unless
+    it was forked from a prepared server, which loaded them already.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if niceness:
+        os.nice(niceness)
     if WORKER_PRELOAD not in sys.modules:
         compile_kernels()
 

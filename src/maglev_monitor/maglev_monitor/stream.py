@@ -76,10 +76,11 @@ class StreamCounters:
 class StreamMonitor:
     """Joins the acceleration and force streams by step and runs the rolling monitor."""
 
-    def __init__(self, config: MonitorConfig, layout: Layout, max_gap_fill: int = 5, workers: int = 1) -> None:
+    def __init__(self, config: MonitorConfig, layout: Layout, max_gap_fill: int = 5, workers: int = 1,
+                 worker_niceness: int = 0) -> None:
         check_vehicle(config, layout)
         self.config, self.layout, self.max_gap_fill = config, layout, max_gap_fill
-        self.monitor = Monitor(config, workers=workers)
+        self.monitor = Monitor(config, workers=workers, worker_niceness=worker_niceness)
         self.names = [c.name for c in config.channels]
         self.topics = tuple(t for t in (ACCELERATIONS, FORCES) if channels_of(config, t))
         self.counters = StreamCounters()

@@ -167,6 +167,18 @@ def test_channels_analysed_in_worker_processes_read_what_one_process_reads() -> 
         Monitor(config, workers=0)
 
 
+def test_workers_run_at_the_lower_priority_asked_for() -> None:
+    """``worker_niceness`` is added to each worker's nice value (capped at 19); 20 is refused."""
+    monitor = Monitor(CONFIG, workers=2, worker_niceness=3)
+    try:
+        niceness = {monitor._executor().submit(os.nice, 0).result() for _ in range(4)}
+    finally:
+        monitor.close()
+    assert niceness == {min(os.nice(0) + 3, 19)}
+    with pytest.raises(ValueError, match="worker_niceness must be 0 to 19, got 20"):
+        Monitor(CONFIG, worker_niceness=20)
+
+
 def test_a_surrogate_pass_counts_from_the_second_window_in_a_row() -> None:
     """With surrogate_persist 2 a channel's first passing window reads 0 (not significant, with the reason);
     the next passing one reads its DN; a failed or invalid window starts the count again."""
