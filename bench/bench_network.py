@@ -4,7 +4,8 @@ Prints and writes ``bench/results/network.json``:
 
 - the floor: bare rclpy ping-pong round trip between two processes
   (Float64MultiArray of 60 doubles, typed, EventsExecutor on both sides),
-  measured before and after the runs (their mean is the unit);
+  measured before the first run and after every run; a run's unit is the
+  mean of the two round trips around it;
 - lockstep real-time factor (simulated s per wall s, start-up excluded) and
   step time of ``ls20`` and ``hs77`` at 1 kHz control with every PID node over
   DDS, hosted in one ``pid_container`` process (and, for hs77, in two), and of
@@ -12,7 +13,13 @@ Prints and writes ``bench/results/network.json``:
   each step time also as a multiple of the round trip, which moves with the
   machine less than absolute figures do;
 - real-time mode on ``hs77``: share of voltages that arrived late, and the
-  simulator's own start-up estimate of what the machine can keep.
+  simulator's own start-up estimate of what the machine can keep; per round,
+  whether it lost under 1 % of the voltages where the same round's lockstep
+  hs77 ran faster than 1.3x real time.
+
+Every configuration runs ``--rounds`` times (default 3), the rounds one after
+the other, so a drift of the machine shows as a spread instead of as a
+difference between configurations; the medians are the figures to quote.
 
 Run from a shell with the workspace environment (``./dev shell`` or
 ``source scripts/env.sh``): ``python bench/bench_network.py``.
@@ -20,6 +27,7 @@ Run from a shell with the workspace environment (``./dev shell`` or
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import platform
@@ -95,6 +103,7 @@ def ping_pong(round_trips: int = 2000) -> dict[str, float]:
     return {"median_us": statistics.median(times), "p99_us": times[int(0.99 * len(times))]}
 
 
+HS77, LS20 = "hs77_harmonic_600kmh", "ls20_german_high_80kmh"
 DEMO_READERS = "['/maglev/body_accelerations:2', '/maglev/magnet_forces:2', '/maglev/sensors:2', '/clock:1']"
 
 
@@ -147,25 +156,71 @@ def network_run(scenario: str, duration: float, mode: str = "lockstep", processe
     return result
 
 
+CONFIGURATIONS: dict[str, dict] = {
+    "lockstep_ls20": {"scenario": LS20},
+    "lockstep_hs77": {"scenario": HS77},
+    "lockstep_hs77_two_containers": {"scenario": HS77, "processes": 2},
+    "lockstep_hs77_demo_monitor_and_recorder": {"scenario": HS77, "monitor_and_recorder": True},
+    "realtime_hs77": {"scenario": HS77, "mode": "realtime"},
+}
+REAL_TIME_MARGIN = 1.3  # lockstep speed above which real-time mode should lose under 1 % of the voltages
+RUN_SECONDS = 5.0
+
+
+def measure_rounds(rounds: int) -> tuple[list[float], dict[str, list[dict]]]:
+    """``rounds`` rounds of every configuration, a ping-pong before the first run and after each one.
+
+    Each run's step is divided by the mean of the round trips measured just before and just
+    after it: on a machine whose speed drifts during the benchmark that unit moves with the run.
+    """
+    floors = [ping_pong()["median_us"]]
+    runs: dict[str, list[dict]] = {name: [] for name in CONFIGURATIONS}
+    for round_index in range(rounds):
+        for name, settings in CONFIGURATIONS.items():
+            print(f"[bench_network] round {round_index + 1}/{rounds}: {name}", file=sys.stderr, flush=True)
+            figures = network_run(duration=RUN_SECONDS, **settings)
+            floors.append(ping_pong()["median_us"])
+            round_trip = (floors[-2] + floors[-1]) / 2
+            figures["round_trip_us"] = round(round_trip, 1)
+            figures["round_trips_per_step"] = round(float(figures["step_us"]) / round_trip, 2)
+            figures["step_us"] = round(float(figures["step_us"]), 1)
+            runs[name].append(figures)
+    return floors, runs
+
+
+def summary(runs: list[dict]) -> dict:
+    """Medians over the rounds, and every round's figures."""
+    return {"round_trips_per_step_median": statistics.median(r["round_trips_per_step"] for r in runs),
+            "real_time_factor_median": statistics.median(r["real_time_factor"] for r in runs),
+            "late_percent_median": statistics.median(r["late_percent"] for r in runs),
+            "rounds": runs}
+
+
+def real_time_verdicts(runs: dict[str, list[dict]]) -> list[str]:
+    """Per round: did real-time mode lose under 1 % where the same round's lockstep hs77 had the margin?"""
+    verdicts = []
+    for lockstep, realtime in zip(runs["lockstep_hs77"], runs["realtime_hs77"], strict=True):
+        factor, late = lockstep["real_time_factor"], realtime["late_percent"]
+        if factor <= REAL_TIME_MARGIN:
+            verdicts.append(f"lockstep {factor:.2f}x (no margin), {late:.2f} % late: not a test of the target")
+        else:
+            verdicts.append(f"lockstep {factor:.2f}x, {late:.2f} % late: " + ("met" if late < 1.0 else "NOT met"))
+    return verdicts
+
+
 def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--rounds", type=int, default=3, help="rounds of every configuration (default 3)")
+    rounds = parser.parse_args().rounds
     os.environ.setdefault("ROS_DOMAIN_ID", str(80 + os.getpid() % 20))
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    hs77, ls20 = "hs77_harmonic_600kmh", "ls20_german_high_80kmh"
-    floor_before = ping_pong()
-    runs = {
-        "lockstep_ls20": network_run(ls20, 5.0),
-        "lockstep_hs77": network_run(hs77, 5.0),
-        "lockstep_hs77_two_containers": network_run(hs77, 5.0, processes=2),
-        "lockstep_hs77_demo_monitor_and_recorder": network_run(hs77, 5.0, monitor_and_recorder=True),
-        "realtime_hs77": network_run(hs77, 5.0, mode="realtime"),
-    }
-    floor_after = ping_pong()
-    round_trip = (floor_before["median_us"] + floor_after["median_us"]) / 2
-    for figures in runs.values():
-        figures["round_trips_per_step"] = round(float(figures["step_us"]) / round_trip, 2)
-        figures["step_us"] = round(float(figures["step_us"]), 1)
-    publish_results(RESULTS, {"ping_pong_60_doubles": {"median_us": round(round_trip, 1), "before_us": floor_before,
-                                                       "after_us": floor_after}, **runs})
+    floors, runs = measure_rounds(rounds)
+    publish_results(RESULTS, {
+        "ping_pong_60_doubles": {"median_us": round(statistics.median(floors), 1),
+                                 "each_us": [round(f, 1) for f in floors]},
+        **{name: summary(figures) for name, figures in runs.items()},
+        "real_time_target": real_time_verdicts(runs),
+    })
     return 0
 
 
