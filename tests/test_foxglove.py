@@ -243,13 +243,20 @@ def test_launch_files_start_the_bridge_only_when_asked(launch_file: str) -> None
 
 
 def test_network_launch_with_foxglove_serves_the_run(start) -> None:
-    launch = start("ros2", "launch", "maglev_bringup", "network.launch.yaml", f"scenario:={LS20}", "duration:=0.3",
+    """The bridge advertises the simulator's sensors while the run goes on; Ctrl-C then ends it all cleanly.
+
+    The run is long (30 s simulated) so that it outlasts the bridge's discovery of the topic on any
+    machine: a short one could end, and take its topics with it, before the bridge looked.
+    """
+    launch = start("ros2", "launch", "maglev_bringup", "network.launch.yaml", f"scenario:={LS20}", "duration:=30.0",
                    "foxglove:=true", "foxglove_port:=0")
     url = "ws://" + launch.wait_for_line(r"Foxglove WebSocket server on ws://(\S+)").group(1)
     client = FoxgloveClient(url)
     try:
-        wait_until(lambda: topics.SENSORS in client.channels(), timeout=30.0, message="the sensors channel")
+        wait_until(lambda: topics.SENSORS in client.channels() or launch.popen.poll() is not None, timeout=30.0,
+                   message="the sensors channel")
+        assert launch.popen.poll() is None, f"the run ended before the bridge advertised its sensors\n{launch.output}"
         assert client.ops[0]["op"] == "serverInfo"
     finally:
         client.close()
-    assert launch.wait(timeout=120) == 0, launch.output
+    assert launch.stop() == 0, launch.output

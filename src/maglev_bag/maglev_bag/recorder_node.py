@@ -2,7 +2,8 @@
 
 Messages are never deserialized: the subscription hands over the CDR bytes
 and they go to the bag as they are, stamped with the time the middleware
-received them. The subscriptions live on a hidden node that no executor
+received them (kept increasing within a topic, so a message the middleware
+repaired late keeps its place). The subscriptions live on a hidden node that no executor
 watches, and a timer takes what has arrived every ``TAKE_PERIOD_S``: a
 message then costs no wake-up of this process, which would otherwise compete
 with the nodes it records for the CPU at every sample of a 1 kHz topic.
@@ -28,6 +29,7 @@ from rclpy.subscription import Subscription
 from maglev_bag import msgdef
 from maglev_bag.errors import BagError
 from maglev_bag.metadata import TopicInfo
+from maglev_bag.ordering import merge_taken
 from maglev_bag.ros_params import declare, declare_string_list, matching_qos, message_class, profile_dict
 from maglev_bag.writer import BagWriter
 from maglev_common.counting import PublisherMatches
@@ -71,6 +73,7 @@ class Recorder(Node):
         self._matches = PublisherMatches(self.get_logger())
         self._skipped: set[str] = set()
         self._closed = False
+        self._last_stamp: dict[str, int] = {}  # per topic: its stamps increase in the order taken
         self.create_timer(polling, self._discover)
         self.create_timer(TAKE_PERIOD_S, self._take_arrived)
         self.create_timer(flush, self._writer.flush)
@@ -120,12 +123,11 @@ class Recorder(Node):
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
     def _take_arrived(self) -> None:
-        """Write every message that has arrived, all topics merged in the order they were received."""
-        arrived = [(info["received_timestamp"], topic, data)
-                   for topic, subscription in self._recorded.items() for data, info in _take_all(subscription)]
-        arrived.sort(key=lambda message: message[0])
-        for received_ns, topic, data in arrived:
-            self._writer.write(topic, received_ns, data)
+        """Write every message that has arrived, all topics merged by receive time (see ``maglev_bag.ordering``)."""
+        taken = [(topic, [(info["received_timestamp"], data) for data, info in _take_all(subscription)])
+                 for topic, subscription in self._recorded.items()]
+        for stamp, topic, data in merge_taken(taken, self._last_stamp):
+            self._writer.write(topic, stamp, data)
 
     def _definition(self, type_name: str) -> str:
         try:
