@@ -96,12 +96,13 @@ colcon_build() {
     [[ -d "$ROOT/ros_ws/install/$package" ]] || { echo "[setup] colcon did not install $package"; false; }
   done
   # numba compiles on first use and caches next to the installed module: do it once here
-  PYTHONPATH="$ROOT/ros_ws/install/maglev_monitor/lib/python3.11/site-packages" \
-    "$VENV/bin/python" -c 'from maglev_monitor.dn import compile_kernels; compile_kernels()'
-  PYTHONPATH="$ROOT/ros_ws/install/maglev_control/lib/python3.11/site-packages" \
-    "$VENV/bin/python" -c 'from maglev_control.pid_kernel import warm_up; warm_up()'
-  PYTHONPATH="$ROOT/ros_ws/install/maglev_sim/lib/python3.11/site-packages:$ROOT/ros_ws/install/maglev_common/lib/python3.11/site-packages:$ROOT/ros_ws/install/maglev_control/lib/python3.11/site-packages" \
-    "$VENV/bin/python" -c 'from maglev_sim.replies import warm_up; warm_up()'
+  local pure=""  # the installed pure packages the compiled code imports
+  for package in maglev_common maglev_control maglev_sim maglev_monitor; do
+    pure+="$ROOT/ros_ws/install/$package/lib/python3.11/site-packages:"
+  done
+  PYTHONPATH="$pure" "$VENV/bin/python" -c 'from maglev_monitor.dn import compile_kernels; compile_kernels()'
+  PYTHONPATH="$pure" "$VENV/bin/python" -c 'from maglev_control.pid_kernel import warm_up; warm_up()'
+  PYTHONPATH="$pure" "$VENV/bin/python" -c 'from maglev_sim.replies import warm_up; warm_up()'
   mark_done colcon "$BUILD_HASH"
 }
 

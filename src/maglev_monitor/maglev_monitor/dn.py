@@ -17,13 +17,8 @@ cos(w t + e sin 2 w t) the exact value is sqrt(2) e.
 Degenerate windows never raise: the result is marked invalid with a reason so
 that a monitor reports the condition instead of a spurious alarm.
 
-A DN must read the same in every process that computes it (the monitor
-node, its workers, the offline analysis, a local or a Dask sweep). A
-multi-threaded BLAS splits some sums by thread, so the last bits of a least
-squares fit or a dot product depend on the thread count, and a DN, whose
-extrema follow those bits, then differs by far more. Importing this module
-therefore holds BLAS to one thread in the process; DN work is spread over
-processes, never over BLAS threads.
+A DN reads the same in every process because the package holds BLAS to one
+thread (:mod:`maglev_common.blas`).
 """
 
 from __future__ import annotations
@@ -38,14 +33,11 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 from scipy.signal import butter, sosfiltfilt
-from threadpoolctl import threadpool_limits
 
 from .critical import FloatArray, hermite_on_grid, refined_extrema, zero_crossings
 from .envelope import fast_sifting, knot_slopes
 from .gzc import GzcError, generalized_zero_crossing
 from .quadrature import QuadratureError, direct_quadrature
-
-threadpool_limits(limits=1, user_api="blas")  # see the module text: the same DN in every process
 
 # emd logs every sift at DEBUG to a WARNING handler: the records were built
 # for nothing (about 6 % of a DN's cost).

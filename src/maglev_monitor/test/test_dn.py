@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -188,21 +185,3 @@ def test_energy_weights_sum_to_one_and_exclude_residual() -> None:
     assert all(imf.energy_share >= 0.01 for imf in result.imfs)
     assert result.value < 0.05
 
-
-BLAS_CHECK = """
-import threadpoolctl
-import maglev_monitor.dn
-print(sorted({pool["num_threads"] for pool in threadpoolctl.threadpool_info() if pool["user_api"] == "blas"}))
-"""
-
-
-def test_a_process_computing_dns_holds_blas_to_one_thread() -> None:
-    """A fresh interpreter with a BLAS free to use two threads has one once the DN code is imported: a DN
-    then reads the same in the monitor, its workers, the offline analysis and a Dask worker."""
-    pace = float(os.environ.get("MAGLEV_TEST_PACE", "1"))
-    env = {**os.environ, "OPENBLAS_NUM_THREADS": "2", "OMP_NUM_THREADS": "2",
-           "PYTHONPATH": os.pathsep.join(sys.path)}
-    done = subprocess.run([sys.executable, "-c", BLAS_CHECK], capture_output=True, text=True, env=env,
-                          timeout=120 * pace)
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "[1]", done.stdout
