@@ -184,4 +184,3 @@ def test_energy_weights_sum_to_one_and_exclude_residual() -> None:
     assert sum(imf.weight for imf in result.imfs) == pytest.approx(1.0)
     assert all(imf.energy_share >= 0.01 for imf in result.imfs)
     assert result.value < 0.05
-

@@ -1,10 +1,10 @@
 """The simulator's book of controller answers, with its per-message update compiled.
 
 Every lockstep step takes one answer message per PID process; recording it
-with NumPy costs a dozen small array operations (some 50-100 us in Python),
-which is a good share of a step. The compiled loop does the same in about a
-microsecond, and also counts the points that answered the current frame, so
-"has everyone answered?" needs no array operation either.
+with NumPy cost a dozen small array operations (20-40 us per message, measured
+for hs77). The compiled loop does the same, and the whole update with its
+Python wrapper takes 7-10 us; it also counts the points that answered the
+current frame, so "has everyone answered?" needs no array operation either.
 """
 
 from __future__ import annotations
