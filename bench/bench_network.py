@@ -42,6 +42,7 @@ from pathlib import Path
 RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
 CAPACITY_LINE = re.compile(r"real-time capacity: .*")
+WARM_UP_PINGS = 100  # not timed: caches, and the echo's reply path still being matched
 
 ECHO_SCRIPT = """
 import rclpy
@@ -86,15 +87,19 @@ def ping_pong(round_trips: int = 2000) -> dict[str, float]:
             if time.monotonic() > deadline:
                 raise RuntimeError("echo process not discovered")
         times = []
-        for _ in range(round_trips + 100):
+        for k in range(round_trips + WARM_UP_PINGS):
             count, sent = len(arrived), time.perf_counter()
             ping.publish(message)
             while len(arrived) == count:
-                executor.spin_once(timeout_sec=1.0)
-                if time.perf_counter() - sent > 5.0:
+                executor.spin_once(timeout_sec=0.1)
+                waited = time.perf_counter() - sent
+                if k < WARM_UP_PINGS and waited > 1.0:  # the echo's reply path may still be matching
+                    count, sent = len(arrived), time.perf_counter()
+                    ping.publish(message)
+                elif waited > 5.0:
                     raise RuntimeError("a ping got no answer within 5 s")
             times.append((arrived[-1] - sent) * 1e6)
-        times = sorted(times[100:])  # the first ones warm the caches
+        times = sorted(times[WARM_UP_PINGS:])  # the first ones warm the caches
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
