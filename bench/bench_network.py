@@ -9,7 +9,8 @@ Prints and writes ``bench/results/network.json``:
 - lockstep real-time factor (simulated s per wall s, start-up excluded) and
   step time of ``ls20`` and ``hs77`` at 1 kHz control with every PID node over
   DDS, hosted in one ``pid_container`` process (and, for hs77, in two), and of
-  the demo configuration (hs77 with the monitor and a recorder of all topics);
+  the demo configuration (hs77 with the monitor and a recorder of all topics,
+  both in the idle scheduling class as the demo launch starts them);
   each step time also as a multiple of the round trip, which moves with the
   machine less than absolute figures do;
 - real-time mode on ``hs77``: share of voltages that arrived late, and the
@@ -42,6 +43,7 @@ from pathlib import Path
 RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
 CAPACITY_LINE = re.compile(r"real-time capacity: .*")
+OBSERVER_PREFIX = ["chrt", "--idle", "0"]  # the demo launch's observer_prefix
 WARM_UP_PINGS = 100  # not timed: caches, and the echo's reply path still being matched
 
 ECHO_SCRIPT = """
@@ -135,10 +137,11 @@ def network_run(scenario: str, duration: float, mode: str = "lockstep", processe
                                     "-p", f"scenario:={scenario}", "-p", f"duration:={duration}"]))
         sim_params += ["-p", "guideway_node:=true"]
     with tempfile.TemporaryDirectory(prefix="bench-network-") as scratch:
-        if monitor_and_recorder:
-            helpers.append(start_quiet(["ros2", "run", "maglev_monitor", "monitor", "--ros-args",
+        if monitor_and_recorder:  # as the demo launch starts them
+            helpers.append(start_quiet([*OBSERVER_PREFIX, "ros2", "run", "maglev_monitor", "monitor", "--ros-args",
                                         "-p", "window:=4.0", "-p", "hop:=1.0"]))
-            helpers.append(start_quiet(["ros2", "bag", "record", "-a", "-o", str(Path(scratch) / "bag")]))
+            helpers.append(start_quiet([*OBSERVER_PREFIX, "ros2", "bag", "record", "-a", "-o",
+                                        str(Path(scratch) / "bag")]))
             sim_params += ["-p", f"wait_for_subscribers:={DEMO_READERS}"]
         helpers += [start_quiet(["ros2", "run", "maglev_control", "pid_container", "--ros-args",
                                  "-r", f"__node:=pid_container_{k}", "-p", f"partition:={k}/{processes}"])

@@ -139,3 +139,16 @@ def test_decoding_messages_of_a_known_layout_reads_each_one() -> None:
         assert decoded.step == message.step and decoded.position == message.position
         assert np.array_equal(decoded.gap, np.asarray(message.gap))
         assert np.array_equal(decoded.control_point_ids, np.asarray(message.control_point_ids))
+
+
+@pytest.mark.parametrize("n, frame_id", CASES)
+def test_nested_fields_read_as_the_deserialized_message(n: int, frame_id: str) -> None:
+    """Code written for rclpy's message objects (``message.header.stamp.sec``) reads the decoded bytes alike."""
+    for message in examples(n, frame_id):
+        flat = codec(type(message))
+        nested = flat.decode(serialize_message(message)).nested()
+        for name in as_leaves(message, flat.leaves):
+            expected, value = message, nested
+            for part in name.split("."):
+                expected, value = getattr(expected, part), getattr(value, part)
+            assert np.array_equal(np.asarray(value), np.asarray(expected)), name

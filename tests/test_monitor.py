@@ -22,6 +22,7 @@ import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from network import heard_on_diagnostics, simulator_command
+from rclpy.serialization import serialize_message
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
@@ -252,6 +253,26 @@ def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, t
     assert monitor.wait(timeout=10) == 2
     assert "channel 'bogie_vertical_accel' (body_accelerations vertical of body 'bogie9'): no body 'bogie9'" \
         in monitor.output
+
+
+def test_vibration_message_that_does_not_decode_stops_the_monitor_saying_so(start, listener) -> None:
+    """The monitor reads the vibration bytes itself: bytes of another layout are an error, never a guess."""
+    monitor = start(*monitor_command())
+    monitor.wait_for_line("monitor ready")
+    layout = listener.node.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
+    layout.publish(VehicleLayout(vehicle="hs77", control_period=0.001, control_points=[
+        ControlPoint(id=0, name="cp00_smag1L_front", kind=ControlPoint.KIND_LEVITATION, body="smag1L")]))
+    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
+    whole = serialize_message(BodyAccelerations(step=0, body_names=["carbody"], body_kinds=["carbody"],
+                                                vertical=[0.0], lateral=[0.0]))
+
+    def publish_until_exit() -> bool:  # repeat: the monitor subscribes only once it has seen this publisher
+        bodies.publish(whole[:len(whole) // 2])
+        return monitor.popen.poll() is not None
+
+    wait_until(publish_until_exit, timeout=30, interval=0.2, message="monitor exit")
+    assert monitor.wait(timeout=10) == 2
+    assert "cannot monitor: a BodyAccelerations message that does not decode" in monitor.output, monitor.output
 
 
 def test_gap_margin_is_critical_on_the_alarm_topic_before_levitation_is_lost(start, listener, tmp_path: Path) -> None:

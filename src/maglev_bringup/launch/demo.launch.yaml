@@ -4,7 +4,10 @@
 # Simulator (lockstep), every PID node (one container process), the DN/CDN
 # monitor and a recorder of all topics. The simulator holds step 0 until the
 # monitor and the recorder read its vibration topics, and every node stops
-# when the simulator finishes.
+# when the simulator finishes. The observers (monitor, recorder, Foxglove
+# bridge) run in the idle scheduling class: they take a core only when the
+# control loop leaves one free, and their results depend on the steps, never
+# on when they ran (an empty observer_prefix:= runs them like any process).
 launch:
 - arg: {name: scenario, default: hs77_demo_sections, description: "packaged scenario name or YAML path"}
 - arg: {name: bag, description: "output bag directory (must not exist)"}
@@ -13,10 +16,13 @@ launch:
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
 - arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
+- arg: {name: observer_prefix, default: "chrt --idle 0",
+        description: "command the monitor, the recorder and the Foxglove bridge run under; '' = none"}
 - node:
     pkg: maglev_bringup
     exec: foxglove_bridge
     name: foxglove_bridge
+    launch-prefix: $(var observer_prefix)
     output: screen
     if: $(var foxglove)
     param:
@@ -26,6 +32,7 @@ launch:
     pkg: maglev_monitor
     exec: monitor
     name: monitor
+    launch-prefix: $(var observer_prefix)
     output: screen
     param:
     - {name: window, value: $(var window)}
@@ -34,6 +41,7 @@ launch:
     pkg: maglev_bag
     exec: recorder
     name: recorder
+    launch-prefix: $(var observer_prefix)
     output: screen
     param:
     - {name: all, value: true}

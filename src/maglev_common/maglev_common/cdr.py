@@ -25,6 +25,7 @@ from __future__ import annotations
 import importlib
 import struct
 from functools import cache
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -52,6 +53,18 @@ class Fields(dict):
             return self[name]
         except KeyError:
             raise AttributeError(name) from None
+
+    def nested(self) -> SimpleNamespace:
+        """The fields as nested attributes (``.header.stamp.sec``), like the message object
+        rclpy would have deserialized: code written for those reads these unchanged."""
+        root = SimpleNamespace()
+        for name, value in self.items():
+            *parents, leaf = name.split(".")
+            node = root
+            for parent in parents:
+                node = node.__dict__.setdefault(parent, SimpleNamespace())
+            setattr(node, leaf, value)
+        return root
 
 
 def _message_class(type_name: str) -> type:

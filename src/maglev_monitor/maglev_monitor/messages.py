@@ -76,23 +76,16 @@ def feed_gaps(margin: GapMargin, message) -> list[GapAlarm]:
 def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
     """Hand one ``BodyAccelerations`` (kind ``accelerations``) or ``MagnetForces`` message to ``stream``.
 
-    A batched message is fed sample by sample, each with its own step and stamp.
+    A batched message is fed sample by sample, each with its own step and stamp (its channels read at once).
     Raises :class:`~maglev_monitor.sources.SourceError` when the message does not fit the configuration.
     """
     samples = samples_in(message)
     stamps = sample_stamps_ns(message, samples)
-    updates: list[StreamUpdate] = []
     if kind == ACCELERATIONS:
-        vertical, lateral = rows(message.vertical, samples), rows(message.lateral, samples)
-        for k in range(samples):
-            updates += stream.accelerations(message.step + k, stamps[k], message.body_names, message.body_kinds,
-                                            vertical[k], lateral[k])
-        return updates
+        return stream.acceleration_rows(message.step, stamps, message.body_names, message.body_kinds,
+                                        rows(message.vertical, samples), rows(message.lateral, samples))
     if kind == FORCES:
-        force = rows(message.force, samples)
-        for k in range(samples):
-            updates += stream.forces(message.step + k, stamps[k], message.control_point_ids, force[k])
-        return updates
+        return stream.force_rows(message.step, stamps, message.control_point_ids, rows(message.force, samples))
     raise ValueError(f"unknown message kind {kind!r}")
 
 

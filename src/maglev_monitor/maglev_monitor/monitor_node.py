@@ -44,6 +44,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile
 from std_msgs.msg import Header
 
 from maglev_common import topics
+from maglev_common.cdr import CdrError, codec
 from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING, offered_durability
 from maglev_common.runtime import StartupError, request_stop, run_nodes
 from maglev_msgs.msg import (
@@ -192,7 +193,8 @@ class MonitorNode(Node):
                 # lossless: keep-all and reliable, so a slow hop back-pressures instead of dropping samples
                 qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=MONITORING.reliability,
                                  durability=offered_durability(publishers))
-                self.inputs[topic] = self.create_subscription(message_type, topic, callback, qos)
+                # raw bytes read with NumPy: rclpy's typed path copies every double of a batch in Python
+                self.inputs[topic] = self.create_subscription(message_type, topic, callback, qos, raw=True)
                 self.get_logger().info(f"subscribed to {topic} ({qos.durability.name.lower()})")
         if len(self.inputs) == 2:
             self.discovery_timer.cancel()
@@ -238,14 +240,20 @@ class MonitorNode(Node):
         self.config_name = vehicle
         return config
 
-    def _on_accelerations(self, message: BodyAccelerations) -> None:
-        self._receive(ACCELERATIONS, message)
+    def _on_accelerations(self, data: bytes) -> None:
+        self._receive(ACCELERATIONS, BodyAccelerations, data)
 
-    def _on_forces(self, message: MagnetForces) -> None:
-        self._receive(FORCES, message)
+    def _on_forces(self, data: bytes) -> None:
+        self._receive(FORCES, MagnetForces, data)
 
-    def _receive(self, kind: str, message: object) -> None:
+    def _receive(self, kind: str, message_type: type, data: bytes) -> None:
         if self.error:
+            return
+        try:
+            message = codec(message_type).decode(data).nested()
+        except CdrError as error:
+            self._fatal(f"a {message_type.__name__} message that does not decode ({error}): "
+                        "is the simulator built from the same maglev_msgs?", "a message does not decode")
             return
         if self.stream is None:
             self.waiting.append((kind, message))
@@ -287,12 +295,13 @@ class MonitorNode(Node):
             threshold=alarm.threshold, components_over_threshold=list(alarm.control_points), text=event.text))
         self._log(event, f"(at t = {alarm.stamp_ns * 1e-9:.3f} s of simulated time)")
 
-    def _fatal(self, text: str) -> None:
-        """A configuration that does not fit the vehicle: say which channel, report, stop (status 2)."""
+    def _fatal(self, text: str, reason: str = "configuration does not fit the vehicle") -> None:
+        """Input the monitor cannot read (a configuration that does not fit the vehicle, a message
+        that does not decode): say what, report, stop (status 2)."""
         self.error = text
         self.get_logger().error(f"cannot monitor: {text}")
         self._publish_diagnostics()
-        request_stop(2, "configuration does not fit the vehicle")
+        request_stop(2, reason)
 
     # ------------------------------------------------------------ output
     def _publish(self, item: StreamUpdate) -> None:

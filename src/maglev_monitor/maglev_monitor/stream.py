@@ -99,18 +99,30 @@ class StreamMonitor:
     def accelerations(self, step: int, stamp_ns: int, names: Sequence[str], kinds: Sequence[str],
                       vertical: ArrayLike, lateral: ArrayLike) -> list[StreamUpdate]:
         """One body-acceleration message; returns the updates it completes."""
+        return self.acceleration_rows(step, [stamp_ns], names, kinds, np.atleast_2d(vertical),
+                                      np.atleast_2d(lateral))
+
+    def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike) -> list[StreamUpdate]:
+        """One magnet-force message; returns the updates it completes."""
+        return self.force_rows(step, [stamp_ns], ids, np.atleast_2d(force))
+
+    def acceleration_rows(self, step: int, stamps_ns: Sequence[int], names: Sequence[str], kinds: Sequence[str],
+                          vertical: FloatArray, lateral: FloatArray) -> list[StreamUpdate]:
+        """``[samples, bodies]`` rows of consecutive steps from ``step`` (a batched message), each
+        taken as its own message; the channels are read from all rows at once."""
         if ACCELERATIONS not in self.topics:
             return []
         bindings = self._binding(ACCELERATIONS, (tuple(names), tuple(kinds)),
                                  lambda: bind_accelerations(self.config, names, kinds))
-        return self._take(ACCELERATIONS, step, stamp_ns, lambda: read_accelerations(bindings, vertical, lateral))
+        return self._take_rows(ACCELERATIONS, step, stamps_ns, read_accelerations(bindings, vertical, lateral))
 
-    def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike) -> list[StreamUpdate]:
-        """One magnet-force message; returns the updates it completes."""
+    def force_rows(self, step: int, stamps_ns: Sequence[int], ids: Sequence[int],
+                   force: FloatArray) -> list[StreamUpdate]:
+        """``[samples, control points]`` rows of consecutive steps from ``step`` (see :meth:`acceleration_rows`)."""
         if FORCES not in self.topics:
             return []
         bindings = self._binding(FORCES, (tuple(ids),), lambda: bind_forces(self.config, self.layout, ids))
-        return self._take(FORCES, step, stamp_ns, lambda: read_forces(bindings, force))
+        return self._take_rows(FORCES, step, stamps_ns, read_forces(bindings, force))
 
     # ------------------------------------------------------------ joining
     def _binding(self, topic: str, key: tuple, make) -> list[Binding]:
@@ -121,12 +133,20 @@ class StreamMonitor:
             self._bound[topic] = cached
         return cached[1]
 
-    def _take(self, topic: str, step: int, stamp_ns: int, read) -> list[StreamUpdate]:
+    def _take_rows(self, topic: str, step: int, stamps_ns: Sequence[int],
+                   channels: dict[str, FloatArray]) -> list[StreamUpdate]:
+        """Row k of every channel's samples is step ``step + k``."""
+        updates: list[StreamUpdate] = []
+        for k, stamp_ns in enumerate(stamps_ns):
+            updates += self._take(topic, step + k, stamp_ns, {name: values[k] for name, values in channels.items()})
+        return updates
+
+    def _take(self, topic: str, step: int, stamp_ns: int, values: dict[str, float]) -> list[StreamUpdate]:
         if step <= self._last_on_topic[topic] or (self._next_step is not None and step < self._next_step):
             self.counters.duplicates += 1
             return []
         self._last_on_topic[topic] = step
-        self._pending.setdefault(step, {})[topic] = read()
+        self._pending.setdefault(step, {})[topic] = values
         self._stamps.setdefault(step, stamp_ns)
         return self._release()
 

@@ -5,8 +5,8 @@ maglev's launch files use, with the same spelling, so a file works unchanged
 with the real ``ros2 launch``: ``launch`` with ``arg``, ``let``, ``set_env``,
 ``include`` and ``node`` (``pkg``, ``exec``, ``name``, ``namespace``,
 ``param`` with ``name``/``value`` or ``from``, ``remap``, ``args``,
-``ros_args``, ``output``, ``on_exit``, ``env``, and the conditions ``if`` /
-``unless``). Substitutions: ``$(var)``,
+``ros_args``, ``launch-prefix``, ``output``, ``on_exit``, ``env``, and the
+conditions ``if`` / ``unless``). Substitutions: ``$(var)``,
 ``$(find-pkg-share)``, ``$(find-pkg-prefix)``, ``$(env)``, ``$(dirname)``.
 Errors name the file, the line and the field.
 """
@@ -26,8 +26,8 @@ from maglev_ros2.packages import LookupError_, executable_path, package_prefix, 
 
 OUTPUT_CHOICES = ("screen", "log", "both")
 ON_EXIT_CHOICES = ("shutdown",)
-NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "args", "ros_args", "output", "on_exit", "env",
-             "if", "unless"}
+NODE_KEYS = {"pkg", "exec", "name", "namespace", "param", "remap", "args", "ros_args", "launch-prefix", "output",
+             "on_exit", "env", "if", "unless"}
 # What launch's IfCondition / UnlessCondition accept (case-insensitive); anything else is an error.
 CONDITION_VALUES = {"true": True, "1": True, "false": False, "0": False}
 _SUBSTITUTION = re.compile(r"\$\(([a-z-]+)((?:\s+[^)\s]+)*)\s*\)")
@@ -355,7 +355,9 @@ def _node(parse: _Parse, body: _Mapping, where: str) -> None:
         ros_arguments += ["-r", f"__ns:={namespace if namespace.startswith('/') else '/' + namespace}"]
     ros_arguments += _parameter_arguments(context, body, where) + _remap_arguments(context, body, where)
     ros_arguments += shlex.split(str(_optional(context, body, "ros_args", where, "")))
-    command = [str(path), *shlex.split(str(_optional(context, body, "args", where, "")))]
+    # launch-prefix: a command the node runs under (as launch_ros), e.g. 'chrt --idle 0' or 'nice -n 5'
+    prefix = [part for part in shlex.split(str(_optional(context, body, "launch-prefix", where, "") or "")) if part]
+    command = [*prefix, str(path), *shlex.split(str(_optional(context, body, "args", where, "")))]
     if ros_arguments:
         command += ["--ros-args", *ros_arguments]
     env = {

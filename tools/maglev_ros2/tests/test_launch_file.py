@@ -56,6 +56,23 @@ def test_node_command_carries_name_namespace_params_and_remaps(tmp_path: Path) -
     assert [a.name for a in description.arguments] == ["speed"]
 
 
+@pytest.mark.parametrize(("prefix", "before"), [("chrt --idle 0", ["chrt", "--idle", "0"]), ("''", [])])
+def test_launch_prefix_goes_before_the_executable(tmp_path: Path, prefix: str, before: list[str]) -> None:
+    path = write(tmp_path, f"""\
+        launch:
+        - arg: {{name: prefix, default: {prefix}}}
+        - node:
+            pkg: maglev_common
+            exec: heartbeat
+            launch-prefix: $(var prefix)
+            name: beat
+        """)
+    (node,) = load(path, {}).nodes
+    executable = node.command.index(next(part for part in node.command if part.endswith("lib/maglev_common/heartbeat")))
+    assert node.command[:executable] == before
+    assert node.command[executable + 1:] == ["--ros-args", "-r", "__node:=beat"]
+
+
 def test_yaml_scalar_keeps_types_for_rcl() -> None:
     assert _yaml_scalar(5) == "5"
     assert _yaml_scalar(5.0) == "5.0"
