@@ -20,6 +20,9 @@ live results.  Messages that arrive before the layout are queued, not lost.
 The vibration topics are subscribed once their publishers are discovered,
 transient-local when they all offer it (the simulator does), so samples
 published before this reader's side of the match completed still arrive.
+They are read raw and decoded with the loop's NumPy codec
+(:mod:`maglev_common.cdr`) into objects shaped like the messages; bytes that
+do not decode stop the monitor (status 2) with what is wrong.
 
 Parameters: ``config`` (packaged name such as ``hs77`` or a YAML path; empty:
 the packaged one for the layout's vehicle), ``vehicle`` (choose the packaged
@@ -35,6 +38,7 @@ import dataclasses
 import time
 from collections import deque
 from collections.abc import Sequence
+from types import SimpleNamespace
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import ParameterDescriptor
@@ -282,7 +286,7 @@ class MonitorNode(Node):
         else:
             self._watch_gaps(message)
 
-    def _watch_gaps(self, message: MagnetForces) -> None:
+    def _watch_gaps(self, message: SimpleNamespace) -> None:
         """The gap-margin alarm, sample by sample (a force message without gaps is from an older simulator)."""
         for alarm in feed_gaps(self.gap_margin, message):
             self._announce_gap(alarm)
@@ -326,7 +330,7 @@ class MonitorNode(Node):
             self._announce(event, item, header)
         self.last_update = item
 
-    def _publish_comfort(self, message: BodyAccelerations) -> None:
+    def _publish_comfort(self, message: SimpleNamespace) -> None:
         """Ride comfort of the carbodies, once per second of sim time."""
         try:
             reports = feed_comfort(self.comfort, message)
