@@ -10,7 +10,7 @@ Prints and writes ``bench/results/network.json``:
   step time of ``ls20`` and ``hs77`` at 1 kHz control with every PID node over
   DDS, hosted in one ``pid_container`` process (and, for hs77, in two), and of
   the demo configuration (hs77 with the monitor and a recorder of all topics,
-  both in the idle scheduling class as the demo launch starts them);
+  both at the lowest priority, as the demo launch starts them);
   each step time also as a multiple of the round trip, which moves with the
   machine less than absolute figures do;
 - real-time mode on ``hs77``: share of voltages that arrived late, and the
@@ -43,7 +43,8 @@ from pathlib import Path
 RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
 CAPACITY_LINE = re.compile(r"real-time capacity: .*")
-OBSERVER_PREFIX = ["chrt", "--idle", "0"]  # the demo launch's observer_prefix
+OBSERVER_PREFIX = ["nice", "-n", "19", "chrt", "--batch", "0"]  # the demo launch's observer_prefix
+HELPER_EXIT_S = 150.0  # longer than a node's shutdown watchdog
 WARM_UP_PINGS = 100  # not timed: caches, and the echo's reply path still being matched
 
 ECHO_SCRIPT = """
@@ -119,11 +120,21 @@ def start_quiet(command: list[str]) -> subprocess.Popen:
 
 
 def stop_all(processes: list[subprocess.Popen]) -> None:
-    """SIGINT each (a recorder closes its bag), then wait; by PID, in reverse start order."""
+    """SIGINT each (a recorder closes its bag), then wait; by PID, in reverse start order.
+
+    A helper whose middleware teardown hangs ends itself after its shutdown watchdog (120 s);
+    one still there after that is killed and reported, and the run's figures (the simulator's) stand.
+    """
     for process in reversed(processes):
         process.send_signal(2)
     for process in reversed(processes):
-        process.wait(timeout=120)
+        try:
+            process.wait(timeout=HELPER_EXIT_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+            print(f"[bench_network] killed after {HELPER_EXIT_S:g} s without exiting: {' '.join(process.args)}",
+                  file=sys.stderr)
 
 
 def network_run(scenario: str, duration: float, mode: str = "lockstep", processes: int = 1,

@@ -240,7 +240,7 @@ def test_launch_files_start_the_bridge_only_when_asked(launch_file: str) -> None
                                               "foxglove_port": "9000"}).nodes if node.name == "foxglove_bridge"]
     assert bridge.command[bridge.command.index("--ros-args") + 1:] == \
         ["-r", "__node:=foxglove_bridge", "-p", "address:=0.0.0.0", "-p", "port:=9000"]
-    assert bridge.command[:3] == ["chrt", "--idle", "0"]  # an observer: it never takes a core from the loop
+    assert bridge.command[:6] == ["nice", "-n", "19", "chrt", "--batch", "0"]  # an observer: the loop goes first
 
 
 def test_network_launch_with_foxglove_serves_the_run(start) -> None:

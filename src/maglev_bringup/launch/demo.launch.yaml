@@ -5,9 +5,11 @@
 # monitor and a recorder of all topics. The simulator holds step 0 until the
 # monitor and the recorder read its vibration topics, and every node stops
 # when the simulator finishes. The observers (monitor, recorder, Foxglove
-# bridge) run in the idle scheduling class: they take a core only when the
-# control loop leaves one free, and their results depend on the steps, never
-# on when they ran (an empty observer_prefix:= runs them like any process).
+# bridge) run at the lowest priority (nice 19) in the batch scheduling
+# policy: a woken observer does not preempt the control loop, yet it always
+# gets some CPU (a recorder closes its bag on a busy machine too). Their
+# results depend on the steps, never on when they ran. An empty
+# observer_prefix:= runs them like any process.
 launch:
 - arg: {name: scenario, default: hs77_demo_sections, description: "packaged scenario name or YAML path"}
 - arg: {name: bag, description: "output bag directory (must not exist)"}
@@ -16,7 +18,7 @@ launch:
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
 - arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
-- arg: {name: observer_prefix, default: "chrt --idle 0",
+- arg: {name: observer_prefix, default: "nice -n 19 chrt --batch 0",
         description: "command the monitor, the recorder and the Foxglove bridge run under; '' = none"}
 - node:
     pkg: maglev_bringup

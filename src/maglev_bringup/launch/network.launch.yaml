@@ -3,7 +3,7 @@
 #   ros2 launch maglev_bringup network.launch.yaml scenario:=ls20_german_high_80kmh
 #   (foxglove:=true also serves the live topics on ws://127.0.0.1:8765 for Foxglove)
 # The run ends (and every node stops) when the simulator finishes. The Foxglove
-# bridge, an observer, runs in the idle scheduling class (see demo.launch.yaml).
+# bridge, an observer, runs at the lowest priority (see demo.launch.yaml).
 launch:
 - arg: {name: scenario, default: hs77_harmonic_600kmh, description: "packaged scenario name or YAML path"}
 - arg: {name: mode, default: lockstep, description: "lockstep | realtime"}
@@ -14,7 +14,7 @@ launch:
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
 - arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
-- arg: {name: observer_prefix, default: "chrt --idle 0", description: "command the Foxglove bridge runs under; '' = none"}
+- arg: {name: observer_prefix, default: "nice -n 19 chrt --batch 0", description: "command the Foxglove bridge runs under; '' = none"}
 - node:
     pkg: maglev_bringup
     exec: foxglove_bridge

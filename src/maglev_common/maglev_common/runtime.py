@@ -114,6 +114,10 @@ def run_nodes(
         _install_signal_handlers()  # rclpy may have put back the defaults; a 2nd signal must not kill cleanup
         for node in spun:  # as rclpy.spin does: no executor holds a node's entities while they are destroyed
             _watched(executor.remove_node, node)
+        if executor is not None:
+            # Now, not when the caller drops it: the executor still holds the nodes' entities, and the
+            # middleware teardown they trigger on release must run in a watched step too.
+            _watched(executor.shutdown)
         for node in nodes:
             node.get_logger().info(f"shutting down ({_stop.reason or 'context ended'})")
             _watched(_close, node)
