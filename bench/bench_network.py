@@ -10,7 +10,8 @@ Prints and writes ``bench/results/network.json``:
   step time of ``ls20`` and ``hs77`` at 1 kHz control with every PID node over
   DDS, hosted in one ``pid_container`` process (and, for hs77, in two), and of
   the demo configuration (hs77 with the monitor and a recorder of all topics,
-  both at the lowest priority, as the demo launch starts them);
+  both at the lowest priority and the bag's chunks in lz4, as the demo
+  launch starts them);
   each step time also as a multiple of the round trip, which moves with the
   machine less than absolute figures do;
 - real-time mode on ``hs77``: share of voltages that arrived late, and the
@@ -44,6 +45,7 @@ RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
 CAPACITY_LINE = re.compile(r"real-time capacity: .*")
 OBSERVER_PREFIX = ["nice", "-n", "19", "chrt", "--batch", "0"]  # the demo launch's observer_prefix
+DEMO_BAG_COMPRESSION = "lz4"  # the demo launch's bag_compression
 HELPER_EXIT_S = 150.0  # longer than a node's shutdown watchdog
 WARM_UP_PINGS = 100  # not timed: caches, and the echo's reply path still being matched
 
@@ -151,7 +153,8 @@ def network_run(scenario: str, duration: float, mode: str = "lockstep", processe
         if monitor_and_recorder:  # as the demo launch starts them
             helpers.append(start_quiet([*OBSERVER_PREFIX, "ros2", "run", "maglev_monitor", "monitor", "--ros-args",
                                         "-p", "window:=4.0", "-p", "hop:=1.0"]))
-            helpers.append(start_quiet([*OBSERVER_PREFIX, "ros2", "bag", "record", "-a", "-o",
+            helpers.append(start_quiet([*OBSERVER_PREFIX, "ros2", "bag", "record", "--compression",
+                                        DEMO_BAG_COMPRESSION, "-a", "-o",
                                         str(Path(scratch) / "bag")]))
             sim_params += ["-p", f"wait_for_subscribers:={DEMO_READERS}"]
         helpers += [start_quiet(["ros2", "run", "maglev_control", "pid_container", "--ros-args",

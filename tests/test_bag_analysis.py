@@ -1,4 +1,4 @@
-"""System test of the offline analysis: a real network run recorded with ``ros2 bag record -a``,
+"""System test of the offline analysis: a real network run recorded with ``ros2 bag record -a`` (lz4, as the demo),
 analysed with ``ros2 run maglev_monitor analyze``, equals the live monitor's CDN status in the bag.
 
 The hs77 runs at 600 km/h over a long, large harmonic (80 m, 5 mm) for 6 s
@@ -52,7 +52,7 @@ def record_run(start, folder: Path) -> Path:
     monitor = start("ros2", "run", "maglev_monitor", "monitor", "--ros-args", "-p", f"window:={WINDOW}",
                     "-p", f"hop:={HOP}", "-p", "method:=bandlimit")
     monitor.wait_for_line("monitor ready")
-    recorder = start("ros2", "bag", "record", "-a", "-o", str(bag))
+    recorder = start("ros2", "bag", "record", "--compression", "lz4", "-a", "-o", str(bag))  # as the demo records
     recorder.wait_for_line("Recording to")
     listener = RosTestNode("analysis_test")
     try:

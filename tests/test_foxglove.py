@@ -243,6 +243,16 @@ def test_launch_files_start_the_bridge_only_when_asked(launch_file: str) -> None
     assert bridge.command[:6] == ["nice", "-n", "19", "chrt", "--batch", "0"]  # an observer: the loop goes first
 
 
+def test_demo_launch_records_every_topic_in_lz4_chunks_as_an_observer() -> None:
+    path = Path(get_package_share_directory("maglev_bringup")) / "launch" / "demo.launch.yaml"
+    (recorder,) = [node for node in load(path, {"bag": "/tmp/unused"}).nodes if node.name == "recorder"]
+    assert recorder.command[recorder.command.index("--ros-args") + 1:] == \
+        ["-r", "__node:=recorder", "-p", "all:=true", "-p", "output:=/tmp/unused", "-p", "compression:=lz4"]
+    assert recorder.command[:6] == ["nice", "-n", "19", "chrt", "--batch", "0"]
+    (zstd,) = [node for node in load(path, {"bag": "b", "bag_compression": "zstd"}).nodes if node.name == "recorder"]
+    assert zstd.command[-2:] == ["-p", "compression:=zstd"]
+
+
 def test_network_launch_with_foxglove_serves_the_run(start) -> None:
     """The bridge advertises the simulator's sensors while the run goes on; Ctrl-C then ends it all cleanly.
 

@@ -9,6 +9,8 @@ from pathlib import Path
 import pytest
 import yaml
 from mcap.reader import make_reader
+from mcap.records import Chunk
+from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 from rosbags.rosbag2 import Reader as RosbagsReader
 
@@ -44,9 +46,14 @@ def write_bag(path: Path, typestore, definition, count: int = 20, **options) -> 
     return writer
 
 
-def test_round_trip_reads_back_identical_bytes_with_all_three_readers(tmp_path, typestore, definition) -> None:
+@pytest.mark.parametrize("compression", ["zstd", "lz4", "none"])
+def test_round_trip_reads_back_identical_bytes_with_all_three_readers(tmp_path, typestore, definition,
+                                                                      compression) -> None:
     bag = tmp_path / "bag"
-    write_bag(bag, typestore, definition).close()
+    write_bag(bag, typestore, definition, compression=compression).close()
+    with open(bag / "bag_0.mcap", "rb") as stream:
+        chunks = [r.compression for r in StreamReader(stream, emit_chunks=True).records if isinstance(r, Chunk)]
+    assert chunks and set(chunks) == {"" if compression == "none" else compression}
 
     ours = list(BagReader(bag).messages())
     assert [m.topic for m in ours[:4]] == ["/chatter", "/dn", "/chatter", "/dn"]

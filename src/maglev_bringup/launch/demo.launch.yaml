@@ -9,7 +9,9 @@
 # policy: a woken observer does not preempt the control loop, yet it always
 # gets some CPU (a recorder closes its bag on a busy machine too). Their
 # results depend on the steps, never on when they ran. An empty
-# observer_prefix:= runs them like any process.
+# observer_prefix:= runs them like any process. The recorder compresses its
+# chunks with lz4 (bag_compression): zstd, rosbag2's default, took about 40 %
+# of the recorder's CPU, which the loop then missed on a 2-core machine.
 launch:
 - arg: {name: scenario, default: hs77_demo_sections, description: "packaged scenario name or YAML path"}
 - arg: {name: bag, description: "output bag directory (must not exist)"}
@@ -20,6 +22,7 @@ launch:
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
 - arg: {name: observer_prefix, default: "nice -n 19 chrt --batch 0",
         description: "command the monitor, the recorder and the Foxglove bridge run under; '' = none"}
+- arg: {name: bag_compression, default: lz4, description: "MCAP chunk compression of the bag: lz4, zstd or none"}
 - node:
     pkg: maglev_bringup
     exec: foxglove_bridge
@@ -48,6 +51,7 @@ launch:
     param:
     - {name: all, value: true}
     - {name: output, value: $(var bag)}
+    - {name: compression, value: $(var bag_compression)}
 - node:
     pkg: maglev_control
     exec: pid_container
