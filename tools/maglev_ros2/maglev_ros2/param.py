@@ -130,7 +130,9 @@ def param_list(node: Node, options: argparse.Namespace) -> int:
     targets = [_require_node(node, options.node_name)] if options.node_name else node_names(node)
     services = {name for name, _types in node.get_service_names_and_types()}
     for target in targets:
-        if f"{target}/list_parameters" not in services:
+        # A named node is asked even if its services are not in this snapshot yet (the call waits
+        # for them and fails saying so); the whole graph's listing skips nodes without parameters.
+        if not options.node_name and f"{target}/list_parameters" not in services:
             continue
         names = _names(node, target, options.param_prefixes)
         if not options.node_name:
