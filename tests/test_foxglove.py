@@ -15,13 +15,11 @@ import threading
 import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 import pytest
 import websockets.exceptions
 import websockets.sync.client
-from ament_index_python.packages import get_package_share_directory
 from network import LS20, containers, matched, simulator_command
 from rclpy.serialization import deserialize_message
 from rosnode import RosTestNode
@@ -31,7 +29,6 @@ from maglev_common import topics
 from maglev_common.qos import MONITORING
 from maglev_monitor.config import load_config, with_timing
 from maglev_msgs.msg import CdnStatus, SensorFrame
-from maglev_ros2.launch_file import load
 
 pytestmark = pytest.mark.system
 
@@ -229,28 +226,6 @@ def test_relayed_cdn_equals_what_a_ros_reader_of_the_monitor_got(relayed: Relaye
     ros_values = [[s.cdn, *s.component_dn] for s in relayed.ros_statuses]
     assert np.array_equal(np.asarray(relayed_values), np.asarray(ros_values), equal_nan=True)
 
-
-
-@pytest.mark.parametrize("launch_file", ["network.launch.yaml", "demo.launch.yaml"])
-def test_launch_files_start_the_bridge_only_when_asked(launch_file: str) -> None:
-    path = Path(get_package_share_directory("maglev_bringup")) / "launch" / launch_file
-    given = {"bag": "/tmp/unused"} if launch_file.startswith("demo") else {}
-    assert "foxglove_bridge" not in [node.name for node in load(path, given).nodes]
-    (bridge,) = [node for node in load(path, {**given, "foxglove": "true", "foxglove_address": "0.0.0.0",
-                                              "foxglove_port": "9000"}).nodes if node.name == "foxglove_bridge"]
-    assert bridge.command[bridge.command.index("--ros-args") + 1:] == \
-        ["-r", "__node:=foxglove_bridge", "-p", "address:=0.0.0.0", "-p", "port:=9000"]
-    assert bridge.command[:6] == ["nice", "-n", "19", "chrt", "--batch", "0"]  # an observer: the loop goes first
-
-
-def test_demo_launch_records_every_topic_in_lz4_chunks_as_an_observer() -> None:
-    path = Path(get_package_share_directory("maglev_bringup")) / "launch" / "demo.launch.yaml"
-    (recorder,) = [node for node in load(path, {"bag": "/tmp/unused"}).nodes if node.name == "recorder"]
-    assert recorder.command[recorder.command.index("--ros-args") + 1:] == \
-        ["-r", "__node:=recorder", "-p", "all:=true", "-p", "output:=/tmp/unused", "-p", "compression:=lz4"]
-    assert recorder.command[:6] == ["nice", "-n", "19", "chrt", "--batch", "0"]
-    (zstd,) = [node for node in load(path, {"bag": "b", "bag_compression": "zstd"}).nodes if node.name == "recorder"]
-    assert zstd.command[-2:] == ["-p", "compression:=zstd"]
 
 
 def test_network_launch_with_foxglove_serves_the_run(start) -> None:

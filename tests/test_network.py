@@ -312,8 +312,11 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
                              rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
                              line.string)
         assert capacity, line.string
-        report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
-                                      or late_since(d) >= CALIBRATION, timeout=30)
+        try:
+            report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
+                                          or late_since(d) >= CALIBRATION, timeout=30)
+        except AssertionError as error:
+            raise AssertionError(f"{error}; the simulator's output:\n{simulator.output}") from None
         status = report.status[0]
         values = {kv.key: kv.value for kv in status.values}
         since, step = int(values["late_since_step"]), int(values["step"])
