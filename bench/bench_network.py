@@ -44,7 +44,7 @@ from pathlib import Path
 RESULTS = Path(__file__).resolve().parent / "results" / "network.json"
 RATE_LINE = re.compile(r"real-time factor ([\d.]+) after start-up, late voltages ([\d.]+)%")
 CAPACITY_LINE = re.compile(r"real-time capacity: .*")
-OBSERVER_PREFIX = ["nice", "-n", "19", "chrt", "--batch", "0"]  # the demo launch's observer_prefix
+OBSERVER_PREFIX = [sys.executable, "-m", "maglev_common.observer"]  # the demo launch's observer_prefix
 DEMO_BAG_COMPRESSION = "lz4"  # the demo launch's bag_compression
 HELPER_EXIT_S = 150.0  # longer than a node's shutdown watchdog
 WARM_UP_PINGS = 100  # not timed: caches, and the echo's reply path still being matched

@@ -15,7 +15,7 @@ from maglev_ros2.launch_file import NodeSpec, load
 
 pytestmark = pytest.mark.quick
 
-OBSERVER_PREFIX = ["nice", "-n", "19", "chrt", "--batch", "0"]  # an observer: the control loop goes first
+OBSERVER_PREFIX = ["python3", "-m", "maglev_common.observer"]  # an observer: the control loop goes first
 DEMO_ARGUMENTS = {"bag": "/tmp/unused"}  # the demo's one required argument
 
 

@@ -6,9 +6,10 @@
 # monitor and the recorder read its vibration topics, and every node stops
 # when the simulator finishes. The observers (monitor, recorder, Foxglove
 # bridge) run at the lowest priority (nice 19) in the batch scheduling
-# policy: a woken observer does not preempt the control loop, yet it always
-# gets some CPU (a recorder closes its bag on a busy machine too). Their
-# results depend on the steps, never on when they ran. An empty
+# policy with the shortest scheduler slice (maglev_common.observer): a woken
+# observer gives its core back to the control loop within 0.1 ms, yet it
+# always gets some CPU (a recorder closes its bag on a busy machine too).
+# Their results depend on the steps, never on when they ran. An empty
 # observer_prefix:= runs them like any process. The recorder compresses its
 # chunks with lz4 (bag_compression): zstd, rosbag2's default, took about 40 %
 # of the recorder's CPU, which the loop then missed on a 2-core machine.
@@ -20,7 +21,7 @@ launch:
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
 - arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
-- arg: {name: observer_prefix, default: "nice -n 19 chrt --batch 0",
+- arg: {name: observer_prefix, default: "python3 -m maglev_common.observer",
         description: "command the monitor, the recorder and the Foxglove bridge run under; '' = none"}
 - arg: {name: bag_compression, default: lz4, description: "MCAP chunk compression of the bag: lz4, zstd or none"}
 - node:

@@ -14,7 +14,7 @@ launch:
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
 - arg: {name: foxglove_address, default: 127.0.0.1, description: "address the Foxglove WebSocket server listens on"}
 - arg: {name: foxglove_port, default: "8765", description: "port of the Foxglove WebSocket server"}
-- arg: {name: observer_prefix, default: "nice -n 19 chrt --batch 0", description: "command the Foxglove bridge runs under; '' = none"}
+- arg: {name: observer_prefix, default: "python3 -m maglev_common.observer", description: "command the Foxglove bridge runs under; '' = none"}
 - node:
     pkg: maglev_bringup
     exec: foxglove_bridge
