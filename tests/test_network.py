@@ -316,7 +316,10 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
             report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
                                           or late_since(d) >= CALIBRATION, timeout=30)
         except AssertionError as error:
-            raise AssertionError(f"{error}; the simulator's output:\n{simulator.output}") from None
+            state = "running" if simulator.popen.poll() is None else f"ended ({simulator.popen.returncode})"
+            raise AssertionError(f"{error}; this listener matched {ros.matched_publishers(topics.DIAGNOSTICS)} "
+                                 f"/diagnostics publishers; the simulator ({state}) printed:\n"
+                                 f"{simulator.output}") from None
         status = report.status[0]
         values = {kv.key: kv.value for kv in status.values}
         since, step = int(values["late_since_step"]), int(values["step"])
