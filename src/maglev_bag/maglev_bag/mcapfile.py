@@ -2,9 +2,9 @@
 
 Writing: profile ``ros2``, one ``ros2msg`` schema per type and one ``cdr``
 channel per topic carrying ``offered_qos_profiles`` (YAML text) and
-``topic_type_hash`` metadata, messages in zstd chunks with message indexes
+``topic_type_hash`` metadata, messages in zstd, lz4 or plain chunks with message indexes
 and a summary, so both indexed readers (mcap, rosbags, rosbag2) and
-streaming ones work.
+streaming ones work (see :mod:`maglev_bag.mcapwriter`).
 
 Scanning reads the file front to back instead of trusting its summary,
 because a recorder killed with SIGKILL leaves no summary and possibly a
@@ -21,20 +21,15 @@ from typing import BinaryIO
 from mcap.exceptions import McapError
 from mcap.records import Channel, Chunk, Footer, Message, Schema
 from mcap.stream_reader import StreamReader, breakup_chunk
-from mcap.writer import CompressionType, Writer
 
 from maglev_bag import msgdef, qos
 from maglev_bag.errors import BagError
+from maglev_bag.mcapwriter import COMPRESSORS, MAGIC, McapWriter
 from maglev_bag.metadata import FileInfo, TopicInfo
 
-MAGIC = b"\x89MCAP0\r\n"
 PROFILE = "ros2"
 LIBRARY = "maglev_bag"
 DEFAULT_CHUNK_SIZE = 768 * 1024  # rosbag2's MCAP default
-# Bytes a Message record adds to its payload (opcode, length, header fields).
-MESSAGE_OVERHEAD = 1 + 8 + 2 + 4 + 8 + 8
-
-_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
 def channel_metadata(topic: TopicInfo) -> dict[str, str]:
@@ -47,22 +42,20 @@ class McapFile:
     """A single .mcap being written; knows its size, time span and count."""
 
     def __init__(self, path: Path, compression: str = "zstd", chunk_size: int = DEFAULT_CHUNK_SIZE) -> None:
-        if compression not in _COMPRESSION:
-            raise BagError(f"unknown compression '{compression}' (one of {', '.join(_COMPRESSION)})")
+        if compression not in COMPRESSORS:
+            raise BagError(f"unknown compression '{compression}' (one of {', '.join(COMPRESSORS)})")
         self.path = Path(path)
         try:
             self._stream: BinaryIO = open(self.path, "xb")  # noqa: SIM115 - closed in close()
         except OSError as error:
             raise BagError(f"{self.path}: cannot create ({error.strerror})") from None
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=_COMPRESSION[compression])
+        self._writer = McapWriter(self._stream, compression, chunk_size)
         self._writer.start(profile=PROFILE, library=LIBRARY)
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
         self.info = FileInfo(path=self.path.name)
         self._first_ns: int | None = None
         self._last_ns = 0
-        self._flushed_pos = 0
-        self._pending = 0
 
     def add_topic(self, topic: TopicInfo, definition: str) -> None:
         """Register the topic's schema (once per type) and channel."""
@@ -79,7 +72,6 @@ class McapFile:
         self._writer.add_message(channel_id=self._channels[topic], log_time=timestamp_ns,
                                  data=data, publish_time=timestamp_ns, sequence=self.info.message_count)
         self.info.message_count += 1
-        self._pending += len(data) + MESSAGE_OVERHEAD
         self._first_ns = timestamp_ns if self._first_ns is None else min(self._first_ns, timestamp_ns)
         self._last_ns = max(self._last_ns, timestamp_ns)
 
@@ -90,10 +82,7 @@ class McapFile:
     @property
     def size(self) -> int:
         """Bytes on disk plus the (uncompressed) chunk still in memory."""
-        position = self._stream.tell()
-        if position != self._flushed_pos:  # a chunk went out: the pending bytes are in it
-            self._flushed_pos, self._pending = position, 0
-        return position + self._pending
+        return self._stream.tell() + self._writer.pending_bytes
 
     def flush(self) -> None:
         """Close the open chunk and push it to the OS: a SIGKILL keeps it."""

@@ -127,24 +127,28 @@ def _values(node: Node, target: str, names: list[str]) -> list[Any]:
 
 
 def param_list(node: Node, options: argparse.Namespace) -> int:
-    targets = [_require_node(node, options.node_name)] if options.node_name else node_names(node)
+    if options.node_name:
+        # Asked even if its services are not discovered yet: the call waits for them and fails saying so.
+        _print_parameters(node, _require_node(node, options.node_name), options, heading=False)
+        return 0
     services = {name for name, _types in node.get_service_names_and_types()}
-    for target in targets:
-        # A named node is asked even if its services are not in this snapshot yet (the call waits
-        # for them and fails saying so); the whole graph's listing skips nodes without parameters.
-        if not options.node_name and f"{target}/list_parameters" not in services:
-            continue
-        names = _names(node, target, options.param_prefixes)
-        if not options.node_name:
-            print(f"{target}:")
-        types = {}
-        if options.param_type and names:
-            described = call(node, DescribeParameters, f"{target}/describe_parameters",
-                             DescribeParameters.Request(names=names)).descriptors
-            types = {d.name: TYPE_NAMES.get(d.type, "unknown") for d in described}
-        for name in names:
-            print(f"  {name} (type: {types[name]})" if options.param_type else f"  {name}")
+    for target in node_names(node):  # the whole graph's listing skips nodes without parameters
+        if f"{target}/list_parameters" in services:
+            _print_parameters(node, target, options, heading=True)
     return 0
+
+
+def _print_parameters(node: Node, target: str, options: argparse.Namespace, heading: bool) -> None:
+    names = _names(node, target, options.param_prefixes)
+    if heading:
+        print(f"{target}:")
+    types = {}
+    if options.param_type and names:
+        described = call(node, DescribeParameters, f"{target}/describe_parameters",
+                         DescribeParameters.Request(names=names)).descriptors
+        types = {d.name: TYPE_NAMES.get(d.type, "unknown") for d in described}
+    for name in names:
+        print(f"  {name} (type: {types[name]})" if options.param_type else f"  {name}")
 
 
 def param_get(node: Node, options: argparse.Namespace) -> int:
