@@ -5,12 +5,16 @@ keep-all) on their own topics while ``ros2 bag record`` records them; the
 figure is the messages (and MB) per second the publishers achieved while
 every message still reached the bag (loss is reported, not hidden).
 Player: a library-written bag of small messages replayed with ``--fast``.
+Writer: microseconds per message of the bag library's MCAP writer, in this
+process, against the ``mcap`` package's ``Writer`` on the same messages in
+the same run (the unit that moves with the machine).
 Run with the workspace sourced (``source scripts/env.sh``); writes
 bench/results/bag.json next to this script.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import os
 import platform
@@ -89,6 +93,30 @@ def bench_player(work: Path, count: int) -> dict:
     return {"messages": count, "seconds": round(seconds, 3), "messages_per_s": round(count / seconds)}
 
 
+def writer_us_per_message(payload: int, count: int = 50000) -> dict:
+    """Per-message cost of writing lz4 chunks: ours against the ``mcap`` package's Writer, same messages."""
+    from mcap.writer import CompressionType, Writer
+
+    from maglev_bag.mcapwriter import McapWriter
+
+    data = bytes(payload)
+
+    def timed(writer: object) -> float:
+        writer.start(profile="ros2", library="bench")
+        schema = writer.register_schema(name="std_msgs/msg/String", encoding="ros2msg", data=b"string data")
+        channel = writer.register_channel(topic="/bench", message_encoding="cdr", schema_id=schema, metadata={})
+        started = time.perf_counter()
+        for k in range(count):
+            writer.add_message(channel_id=channel, log_time=k, data=data, publish_time=k, sequence=k)
+        writer.finish()
+        return (time.perf_counter() - started) / count * 1e6
+
+    ours = timed(McapWriter(io.BytesIO(), "lz4", 768 * 1024))
+    package = timed(Writer(io.BytesIO(), chunk_size=768 * 1024, compression=CompressionType.LZ4))
+    return {"message_bytes": payload, "ours_us": round(ours, 2), "mcap_package_us": round(package, 2),
+            "ratio": round(ours / package, 2)}
+
+
 def main() -> int:
     with tempfile.TemporaryDirectory(prefix="maglev-bench-bag-") as tmp:
         work = Path(tmp)
@@ -97,12 +125,16 @@ def main() -> int:
             "recorder": [bench_recorder(work, 1, 20000, 0), bench_recorder(work, 2, 10000, 0),
                          bench_recorder(work, 1, 5000, 10000)],
             "player_fast": bench_player(work, 50000),
+            "writer_per_message": [writer_us_per_message(64), writer_us_per_message(1400)],
         }
     for row in results["recorder"]:
         print(f"record {row['publishers']} publisher(s) x {row['messages'] // row['publishers']} msgs of "
               f"{row['message_bytes']} B: {row['messages_per_s']} msg/s, {row['mb_per_s']} MB/s, lost {row['lost']}")
     play = results["player_fast"]
     print(f"play --fast {play['messages']} msgs: {play['messages_per_s']} msg/s")
+    for row in results["writer_per_message"]:
+        print(f"write {row['message_bytes']} B messages: {row['ours_us']} us each, the mcap package's Writer "
+              f"{row['mcap_package_us']} us ({row['ratio']}x)")
     RESULTS.parent.mkdir(exist_ok=True)
     RESULTS.write_text(json.dumps(results, indent=2) + "\n")
     return 0 if all(row["lost"] == 0 for row in results["recorder"]) else 1

@@ -276,8 +276,10 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     Its answer then always misses its period (the simulator holds the one before: a step of delay,
     which the loop tolerates), whatever the machine's speed, so the first report that is not OK, or
     that counts over steps all past the lockstep start, must warn with the rate and count at least
-    that point's late voltages (5 % past the start). A machine the capacity line says is short of
-    the rate holds many more, which can cost levitation: that report is then the ERROR naming it.
+    that point's late voltages (5 % past the start). A machine short of the rate (the capacity line
+    says so, or the report counts more than twice that share) holds many more, which can cost
+    levitation: that report is then the ERROR naming it. The simulator waits for the listener, so
+    even a run that ends within a second of its start reports to it.
     """
     smooth = tmp_path / "ls20_smooth.yaml"
     smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 60.0\n")
@@ -285,8 +287,8 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
     late_point = layout[-1]
     controller = make_controllers(layout, scenario.gains)[late_point.id]
-    tardy = RosTestNode("tardy_controller")
-    voltages = tardy.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
+    # The tardy point and the listener share one node (one participant to discover).
+    voltages = ros.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
     held: list[ControlVoltage] = []
 
     def respond(frame: SensorFrame) -> None:
@@ -301,37 +303,40 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
             voltages.publish(held[-1])
         held.append(answer)
 
-    tardy.node.create_subscription(SensorFrame, topics.SENSORS, respond, CONTROL_LOOP)
+    ros.node.create_subscription(SensorFrame, topics.SENSORS, respond, CONTROL_LOOP)
     diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
+    # The simulator holds frame 0 until the listener is matched: a slow machine can lose levitation
+    # within a second of the start, and its ERROR report must reach the listener all the same.
+    simulator = start(*simulator_command(str(smooth), 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}",
+                                         f"wait_for_subscribers:=['{topics.DIAGNOSTICS}:1']"))
+    others = ",".join(p.name for p in layout if p.id != late_point.id)
+    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+    line = simulator.wait_for_line(r"real-time capacity: .*")
+    capacity = re.search(rf"takes [\d.]+ ms of the 1 ms period at 1000 Hz \([\d.]+x real time over "
+                         rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
+                         line.string)
+    assert capacity, line.string
     try:
-        simulator = start(*simulator_command(str(smooth), 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}"))
-        others = ",".join(p.name for p in layout if p.id != late_point.id)
-        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
-        line = simulator.wait_for_line(r"real-time capacity: .*")
-        capacity = re.search(rf"takes [\d.]+ ms of the 1 ms period at 1000 Hz \([\d.]+x real time over "
-                             rf"{CALIBRATION - 20} steps\): this machine (can|may not|cannot) keep the rate",
-                             line.string)
-        assert capacity, line.string
-        try:
-            report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
-                                          or late_since(d) >= CALIBRATION, timeout=30)
-        except AssertionError as error:
-            state = "running" if simulator.popen.poll() is None else f"ended ({simulator.popen.returncode})"
-            raise AssertionError(f"{error}; this listener matched {ros.matched_publishers(topics.DIAGNOSTICS)} "
-                                 f"/diagnostics publishers; the simulator ({state}) printed:\n"
-                                 f"{simulator.output}") from None
-        status = report.status[0]
-        values = {kv.key: kv.value for kv in status.values}
-        since, step = int(values["late_since_step"]), int(values["step"])
-        tardy_steps = step - max(since, CALIBRATION) - 2  # the tardy point's late voltages in the window
-        assert float(values["late_last_second"]) >= tardy_steps / (len(layout) * (step - since)), values
-        assert values["control_rate_hz"] == "1000"
-        if status.level == status.ERROR and capacity.group(1) != "can":
-            # a machine short of the rate holds many voltages a step too long: the vehicle may fall
-            assert re.match(r"(levitation_lost|contact) at t = ", status.message), status.message
-        else:
-            assert status.level == status.WARN, status.message
-            assert "of voltages late over the last second at 1000 Hz" in status.message, status.message
-        assert simulator.stop(signal.SIGINT) == 0
-    finally:
-        tardy.close()
+        report = diagnostics.wait_for(lambda d: d.status[0].level != d.status[0].OK
+                                      or late_since(d) >= CALIBRATION, timeout=30)
+    except AssertionError as error:
+        state = "running" if simulator.popen.poll() is None else f"ended ({simulator.popen.returncode})"
+        raise AssertionError(f"{error}; this listener matched {ros.matched_publishers(topics.DIAGNOSTICS)} "
+                             f"/diagnostics publishers; the simulator ({state}) printed:\n"
+                             f"{simulator.output}") from None
+    status = report.status[0]
+    values = {kv.key: kv.value for kv in status.values}
+    since, step = int(values["late_since_step"]), int(values["step"])
+    tardy_steps = step - max(since, CALIBRATION) - 2  # the tardy point's late voltages in the window
+    assert float(values["late_last_second"]) >= tardy_steps / (len(layout) * (step - since)), values
+    assert values["control_rate_hz"] == "1000"
+    if status.level == status.ERROR:
+        # A machine short of the rate (said at the start, or seen in many more late voltages than the
+        # tardy point's) holds many voltages a step too long: the vehicle may fall.
+        assert re.match(r"(levitation_lost|contact) at t = ", status.message), status.message
+        short_of_rate = capacity.group(1) != "can" or float(values["late_last_second"]) > 2 / len(layout)
+        assert short_of_rate, f"{status.message} with {values['late_last_second']} late on a machine that can keep it"
+    else:
+        assert status.level == status.WARN, status.message
+        assert "of voltages late over the last second at 1000 Hz" in status.message, status.message
+    assert simulator.stop(signal.SIGINT) == 0
