@@ -173,7 +173,14 @@ def running_rms(samples: ArrayLike, rate_hz: float, seconds: float = RUNNING_S) 
 
 
 class WeightedRms:
-    """Running 1 s and whole-run RMS of one weighted stream, fed in blocks."""
+    """Running 1 s and whole-run RMS of one weighted stream, fed in blocks.
+
+    Blocks are filtered when a value is read, or once they hold a second of
+    samples: a live monitor feeds 10-sample blocks 100 times a second, and one
+    filter call per report instead of one per block is most of its comfort CPU.
+    The filter's recurrence runs over the same samples in the same order
+    either way, so the weighted samples are the same.
+    """
 
     def __init__(self, weighting: Weighting, rate_hz: float, seconds: float = RUNNING_S) -> None:
         self.filter = WeightingFilter(weighting, rate_hz)
@@ -181,11 +188,24 @@ class WeightedRms:
         self._head = 0
         self.count = 0
         self._sum_squares = 0.0
+        self._pending: list[FloatArray] = []
+        self._pending_count = 0
 
     def push(self, samples: ArrayLike) -> None:
-        y = self.filter(samples)
+        block = np.asarray(samples, dtype=float)
+        self._pending.append(block)
+        self.count += block.size
+        self._pending_count += block.size
+        if self._pending_count >= self._last.size:
+            self._settle()
+
+    def _settle(self) -> None:
+        """Filter the blocks pushed since the last read into the running and whole-run sums."""
+        if not self._pending:
+            return
+        y = self.filter(self._pending[0] if len(self._pending) == 1 else np.concatenate(self._pending))
+        self._pending, self._pending_count = [], 0
         self._sum_squares += float(np.dot(y, y))
-        self.count += y.size
         n = self._last.size
         tail = y[-n:]  # a block longer than the buffer: only its last n samples stay, at their own places
         index = (self._head + y.size - tail.size + np.arange(tail.size)) % n
@@ -195,6 +215,7 @@ class WeightedRms:
     @property
     def running(self) -> float:
         """RMS over the last second (over all samples before a second is full)."""
+        self._settle()
         if not self.count:
             return math.nan
         window = self._last if self.count >= self._last.size else self._last[:self.count]
@@ -203,6 +224,7 @@ class WeightedRms:
     @property
     def overall(self) -> float:
         """RMS from the first sample."""
+        self._settle()
         return math.sqrt(self._sum_squares / self.count) if self.count else math.nan
 
 
