@@ -18,6 +18,7 @@ from std_msgs.msg import String
 
 from maglev_bag.ros_params import declare
 from maglev_common.runtime import request_stop, run_nodes
+from maglev_common.timers import create_timer
 
 ACK_TIMEOUT = Duration(seconds=10)
 
@@ -39,7 +40,7 @@ class PublishBurst(Node):
         self._sent = 0
         self._started = 0.0
         self._batch = 1 if rate else 200
-        self.create_timer(1.0 / rate if rate else 0.001, self._tick)
+        create_timer(self, 1.0 / rate if rate else 0.001, self._tick)
         self.get_logger().info(f"waiting for {self._subscribers} subscriber(s) on {topic}")
 
     def _tick(self) -> None:

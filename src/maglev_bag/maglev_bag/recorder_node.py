@@ -34,6 +34,7 @@ from maglev_bag.ros_params import declare, declare_string_list, matching_qos, me
 from maglev_bag.writer import BagWriter
 from maglev_common.counting import PublisherMatches
 from maglev_common.runtime import StartupError, run_nodes
+from maglev_common.timers import create_timer
 
 SUBSCRIPTION_DEPTH = 1000  # absorbs bursts while the writer is busy
 TAKE_PERIOD_S = 0.01  # how often arrived messages are taken and written
@@ -74,9 +75,9 @@ class Recorder(Node):
         self._skipped: set[str] = set()
         self._closed = False
         self._last_stamp: dict[str, int] = {}  # per topic: its stamps increase in the order taken
-        self.create_timer(polling, self._discover)
-        self.create_timer(TAKE_PERIOD_S, self._take_arrived)
-        self.create_timer(flush, self._writer.flush)
+        create_timer(self, polling, self._discover)
+        create_timer(self, TAKE_PERIOD_S, self._take_arrived)
+        create_timer(self, flush, self._writer.flush)
         self.get_logger().info(f"Recording to '{output}'; listening for topics...")
         self._discover()
 

@@ -60,6 +60,7 @@ from maglev_common.cdr import codec, stamp_fields
 from maglev_common.counting import CountedPublisher, counts_text, publish_counts
 from maglev_common.qos import CONTROL_LOOP, EVENT_LOG, LATCHED, MONITORING, VIBRATION
 from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_common.timers import create_timer
 from maglev_common.validation import ConfigError
 from maglev_control.gains import make_bank
 from maglev_msgs.msg import (
@@ -167,8 +168,8 @@ class SimulatorNode(Node):
         if not self.awaited_readers:
             self._publish_frame()
         # Step 0 is always lockstep: a run starts once every controller has answered.
-        self.create_timer(WATCHDOG_PERIOD, self._lockstep_watchdog)
-        self.create_timer(DIAGNOSTICS_PERIOD, self._diagnostics_due)
+        create_timer(self, WATCHDOG_PERIOD, self._lockstep_watchdog)
+        create_timer(self, DIAGNOSTICS_PERIOD, self._diagnostics_due)
 
     # ------------------------------------------------------------ set-up
     def _declare_parameters(self) -> None:
@@ -467,7 +468,7 @@ class SimulatorNode(Node):
         if step == self.calibration_steps:
             if step > CALIBRATION_SKIP:
                 self._report_capacity(now)
-            self.create_timer(self.sim.control_period, self._realtime_tick)
+            create_timer(self, self.sim.control_period, self._realtime_tick)
 
     def _report_capacity(self, now: float) -> None:
         """Say in one line whether the lockstep speed of this network leaves room for the real-time rate."""
