@@ -44,7 +44,7 @@ _MESSAGE = struct.Struct("<BQHIQQ")
 _MESSAGE_FIELDS = _MESSAGE.size - 9  # the length counts what follows opcode and length
 _FOOTER_PREFIX = struct.Struct("<BQQQ")  # opcode, length, summary start, summary offset start: under the CRC
 _MESSAGE_INDEX = struct.Struct("<BQHI")  # opcode, length, channel id, byte length of the (time, offset) pairs
-COMPRESSORS: dict[str, Callable[[bytes], bytes]] = {
+COMPRESSORS: dict[str, Callable[[bytes | bytearray], bytes]] = {
     "zstd": zstandard.ZstdCompressor().compress,
     "lz4": lz4.frame.compress,
     "none": bytes,
@@ -56,7 +56,7 @@ class McapWriter:
 
     def __init__(self, stream: BinaryIO, compression: str, chunk_size: int) -> None:
         self._stream = stream
-        self._compression = compression
+        self._compression = "" if compression == "none" else compression  # the Chunk record's name for it
         self._compress = COMPRESSORS[compression]
         self._chunk_size = chunk_size
         self._chunk = bytearray()
@@ -148,11 +148,11 @@ class McapWriter:
         """The open chunk as a Chunk record followed by its message indexes; recorded in the chunk index."""
         if not self._chunk_index:
             return
-        records = bytes(self._chunk)
+        records = self._chunk  # compressed and checksummed in place, not copied first
         compressed = self._compress(records)
         first = min(min(index[0::2]) for index in self._chunk_index.values())
         last = max(max(index[0::2]) for index in self._chunk_index.values())
-        compression = "" if self._compression == "none" else self._compression
+        compression = self._compression
         chunk_start = self._stream.tell()
         self._write(Chunk(message_start_time=first, message_end_time=last, uncompressed_size=len(records),
                           uncompressed_crc=zlib.crc32(records), compression=compression, data=compressed))
