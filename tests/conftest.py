@@ -7,7 +7,7 @@ import shutil
 from collections.abc import Iterator
 
 import pytest
-from rosproc import REPO, RosProcess
+from rosproc import REPO, STARTED, RosProcess
 
 
 @pytest.fixture(scope="session", autouse=True)
@@ -17,6 +17,32 @@ def workspace() -> None:
         pytest.exit("the workspace is not set up: run the tests with ./dev test", returncode=4)
     if "maglev_msgs" not in os.environ.get("AMENT_PREFIX_PATH", ""):
         pytest.exit("the workspace is not on the environment: run the tests with ./dev test", returncode=4)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
+    item.stash[_FIRST_STARTED] = len(STARTED)
+    yield
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> Iterator[None]:
+    """A failing test's report ends with the output of every process it started or that still runs.
+
+    A wait on one process that times out names only that one; the cause is often in another
+    (a simulator that never came up, a controller that crashed).
+    """
+    outcome = yield
+    report = outcome.get_result()
+    if not report.failed:
+        return
+    first = item.stash.get(_FIRST_STARTED, len(STARTED))
+    involved = [p for k, p in enumerate(STARTED) if k >= first or p.popen.poll() is None]
+    for process in involved:
+        report.sections.append((f"process {process.pid} ({' '.join(process.command[:4])})", process.describe()))
+
+
+_FIRST_STARTED = pytest.StashKey[int]()
 
 
 @pytest.fixture

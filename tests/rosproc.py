@@ -23,6 +23,9 @@ from pace import Patience
 
 REPO = Path(__file__).resolve().parent.parent
 
+#: Every process started so far, in order: a failing test's report shows the output of those it involved.
+STARTED: list[RosProcess] = []
+
 
 class ProcessStalled(subprocess.TimeoutExpired):
     """A wait on a process that stopped making progress; its text ends with the process's output."""
@@ -50,6 +53,7 @@ class RosProcess:
         )
         self._reader = threading.Thread(target=self._read, daemon=True)
         self._reader.start()
+        STARTED.append(self)
 
     @property
     def pid(self) -> int:
@@ -93,6 +97,15 @@ class RosProcess:
 
     def output_unlocked(self) -> str:
         return "\n".join(self.lines)
+
+    def describe(self, last_lines: int = 40) -> str:
+        """Command, PID, state and the last lines of output: what a failure report needs of a process."""
+        code = self.popen.poll()
+        state = "running" if code is None else f"exited {code}"
+        with self._changed:
+            tail, total = self.lines[-last_lines:], len(self.lines)
+        shown = f"last {len(tail)} of {total} lines" if total > len(tail) else f"{total} lines"
+        return f"$ {' '.join(self.command)}\n(PID {self.pid}, {state}; {shown})\n" + "\n".join(tail)
 
     def wait(self, timeout: float = 60.0) -> int:
         """The exit status, once the process ends.
