@@ -19,53 +19,19 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
-import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from monitoring import CRITICAL, DURATION, NORMAL, harmonic_scenario, monitor_command
 from network import heard_on_diagnostics, simulator_command
-from rclpy.serialization import serialize_message
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
-from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING, VIBRATION
+from maglev_common.qos import EVENT_LOG, MONITORING, VIBRATION
 from maglev_monitor.comfort import ComfortStream
 from maglev_monitor.messages import feed_comfort
-from maglev_msgs.msg import (
-    BodyAccelerations,
-    CdnAlarm,
-    CdnStatus,
-    ControlPoint,
-    DnArray,
-    RideComfort,
-    SimulationEvent,
-    VehicleLayout,
-)
+from maglev_msgs.msg import BodyAccelerations, CdnAlarm, CdnStatus, DnArray, RideComfort
 
 pytestmark = pytest.mark.system
-
-WINDOW, HOP, DURATION = 4.0, 1.0, 5.5
-NORMAL, WARNING, CRITICAL = CdnStatus.LEVEL_NORMAL, CdnStatus.LEVEL_WARNING, CdnStatus.LEVEL_CRITICAL
-
-
-def harmonic_scenario(folder: Path, wavelength: float, amplitude: float) -> Path:
-    path = folder / f"hs77_{wavelength:g}m_{amplitude * 1e3:g}mm.yaml"
-    path.write_text(yaml.safe_dump({
-        "vehicle": "hs77", "magnet_type": "ems", "speed_kmh": 600.0, "duration": DURATION,
-        "track": {"components": [{"type": "harmonic", "direction": "vertical", "wavelength": wavelength,
-                                  "amplitude": amplitude}]}}))
-    return path
-
-
-#: The run-in alarm these tests exercise the alarm path with is a linear transient (the linearised twin reads
-#: the same CDN), which the packaged method rightly does not raise; the band-limited DN still does.
-METHOD = "bandlimit"
-
-
-def monitor_command(*params: str) -> list[str]:
-    args = ["-p", f"window:={WINDOW}", "-p", f"hop:={HOP}", "-p", f"method:={METHOD}"]
-    for param in params:
-        args += ["-p", param]
-    return ["ros2", "run", "maglev_monitor", "monitor", "--ros-args", *args]
 
 
 @dataclass
@@ -135,7 +101,11 @@ def stop(processes: list[RosProcess]) -> None:
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
-    """A gentle run (20 m, 1 mm), stopped; then a strong one (140 m, 5 mm), whose monitor stays up."""
+    """A gentle run (20 m, 1 mm), stopped; then a strong one (140 m, 5 mm), whose monitor stays up.
+
+    That monitor hears every simulator of this domain until the module ends: tests that start a network
+    of their own are in ``test_monitor_faults.py``.
+    """
     folder = tmp_path_factory.mktemp("scenarios")
     processes: list[RosProcess] = []
     listener = RosTestNode("monitor_test")
@@ -143,6 +113,10 @@ def runs(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Run]]:
         gentle = run_network(processes, listener, harmonic_scenario(folder, 20.0, 0.001))
         stop(processes)
         strong = run_network(processes, listener, harmonic_scenario(folder, 140.0, 0.005))
+        # Only the monitor stays up: idle controllers would answer any later simulator on this domain.
+        monitor, *network = processes
+        stop(network)
+        processes[:] = [monitor]
         yield {"gentle": gentle, "strong": strong}
     finally:
         listener.close()
@@ -221,112 +195,3 @@ def test_comfort_topic_is_the_comfort_module_on_the_published_accelerations(runs
     # a 5 mm vertical wave shakes the carbody more than a 1 mm one
     gentle, strong = runs["gentle"].comfort[-1], runs["strong"].comfort[-1]
     assert strong.vertical_rms_run[0] > 2 * gentle.vertical_rms_run[0] > 0.0
-
-
-@pytest.fixture
-def listener() -> Iterator[RosTestNode]:
-    node = RosTestNode("monitor_test_publisher")
-    yield node
-    node.close()
-
-
-def test_channel_missing_from_the_vehicle_stops_with_its_name(start, listener, tmp_path: Path) -> None:
-    config = yaml.safe_load((Path(__file__).parents[1] / "src" / "maglev_monitor" / "maglev_monitor" / "config"
-                             / "hs77.yaml").read_text())
-    config["channels"][1]["source"]["body"] = "bogie9"
-    path = tmp_path / "bad.yaml"
-    path.write_text(yaml.safe_dump(config))
-    monitor = start(*monitor_command(f"config:={path}"))
-    monitor.wait_for_line("monitor ready")
-    layout = listener.node.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
-    layout.publish(VehicleLayout(vehicle="hs77", control_period=0.001, control_points=[
-        ControlPoint(id=0, name="cp00_smag1L_front", kind=ControlPoint.KIND_LEVITATION, body="smag1L")]))
-    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
-    message = BodyAccelerations(step=0, body_names=["carbody", "bogie1"], body_kinds=["carbody", "bogie"],
-                                vertical=[0.0, 0.0], lateral=[0.0, 0.0])
-
-    def publish_until_exit() -> bool:  # repeat: the monitor subscribes only once it has seen this publisher
-        bodies.publish(message)
-        return monitor.popen.poll() is not None
-
-    wait_until(publish_until_exit, timeout=30, interval=0.2, message="monitor exit")
-    assert monitor.wait(timeout=10) == 2
-    assert "channel 'bogie_vertical_accel' (body_accelerations vertical of body 'bogie9'): no body 'bogie9'" \
-        in monitor.output
-
-
-def test_vibration_message_that_does_not_decode_stops_the_monitor_saying_so(start, listener) -> None:
-    """The monitor reads the vibration bytes itself: bytes of another layout are an error, never a guess."""
-    monitor = start(*monitor_command())
-    monitor.wait_for_line("monitor ready")
-    layout = listener.node.create_publisher(VehicleLayout, topics.LAYOUT, LATCHED)
-    layout.publish(VehicleLayout(vehicle="hs77", control_period=0.001, control_points=[
-        ControlPoint(id=0, name="cp00_smag1L_front", kind=ControlPoint.KIND_LEVITATION, body="smag1L")]))
-    bodies = listener.node.create_publisher(BodyAccelerations, topics.BODY_ACCELERATIONS, VIBRATION)
-    whole = serialize_message(BodyAccelerations(step=0, body_names=["carbody"], body_kinds=["carbody"],
-                                                vertical=[0.0], lateral=[0.0]))
-
-    def publish_until_exit() -> bool:  # repeat: the monitor subscribes only once it has seen this publisher
-        bodies.publish(whole[:len(whole) // 2])
-        return monitor.popen.poll() is not None
-
-    wait_until(publish_until_exit, timeout=30, interval=0.2, message="monitor exit")
-    assert monitor.wait(timeout=10) == 2
-    assert "cannot monitor: a BodyAccelerations message that does not decode" in monitor.output, monitor.output
-
-
-def test_gap_margin_is_critical_on_the_alarm_topic_before_levitation_is_lost(start, listener, tmp_path: Path) -> None:
-    """10 m / 2 mm at 600 km/h lifts a magnet off at 0.40 s, long before a CDN window is full.
-
-    The monitor raises the gap margin from the gaps in the batched force messages: over DDS it raises
-    exactly the level changes of the in-process run (lockstep is bit-identical), CRITICAL 21 ms before.
-    """
-    from maglev_monitor.config import load_config
-    from maglev_monitor.sweep import run_gap_alarms
-    from maglev_sim.runner import run
-    from maglev_sim.scenario import load_scenario
-
-    scenario = harmonic_scenario(tmp_path, 10.0, 0.002)
-    expected = [(a.stamp_ns, a.event.level, a.event.previous) for a in
-                run_gap_alarms(load_config("hs77"), run(load_scenario(scenario)))]
-    assert [level for _, level, _ in expected][-1] == CRITICAL
-    alarms = listener.listen(CdnAlarm, topics.CDN_ALARM, EVENT_LOG)
-    events = listener.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
-    diagnostics = listener.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
-    monitor = start(*monitor_command())
-    monitor.wait_for_line("monitor ready")
-    simulator = start(*simulator_command(str(scenario), DURATION))
-    monitor.wait_for_line(r"analysing vibration data from step 0", timeout=60)
-    for k in range(2):
-        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"partition:={k}/2")
-    assert simulator.wait(timeout=90) == 0, simulator.output
-    lost = events.wait_for(lambda e: e.kind == SimulationEvent.CONTACT, timeout=10)  # contact or lost levitation
-    alarms.wait_for(lambda a: a.source == "gap_margin" and a.level == CRITICAL, timeout=30)
-    raised = [a for a in alarms.snapshot() if a.source == "gap_margin"]
-    assert [(stamp_of(a), a.level, a.previous_level) for a in raised] == expected
-    critical = raised[-1]
-    assert stamp_of(critical) < stamp_of(lost) and critical.threshold == pytest.approx(0.75)
-    assert critical.components_over_threshold and "close to contact" in critical.text
-    monitor.wait_for_line(r"\[ERROR\].*gap_margin rose to CRITICAL: gap margin 0\.\d+ > 0\.75: cp\d+")
-
-    def monitor_values(array: DiagnosticArray) -> dict[str, str]:
-        return {kv.key: kv.value for s in array.status if s.name == "maglev: monitor" for kv in s.values}
-
-    report = diagnostics.wait_for(lambda a: monitor_values(a).get("level.gap_margin") == "CRITICAL", timeout=30)
-    (status,) = [s for s in report.status if s.name == "maglev: monitor"]
-    assert status.level == DiagnosticStatus.ERROR and status.message.startswith("gap margin CRITICAL")
-    assert float(monitor_values(report)["gap_excursion_max"]) >= 0.75
-
-
-def stamp_of(message) -> int:
-    return message.header.stamp.sec * 1_000_000_000 + message.header.stamp.nanosec
-
-
-@pytest.mark.parametrize(("parameter", "message"), [
-    ("hop:=6.0", "monitor configuration: parameters: hop_s: 6.0 exceeds window_s 4.0"),
-    ("worker_niceness:=25", "monitor parameter worker_niceness: 25: must be 0 to 19"),
-])
-def test_bad_parameter_is_a_startup_error_naming_it(start, parameter: str, message: str) -> None:
-    monitor = start(*monitor_command("vehicle:=hs77", parameter))
-    assert monitor.wait(timeout=30) == 2
-    assert message in monitor.output
