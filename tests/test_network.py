@@ -111,7 +111,10 @@ def set_gain(client, name: str, value: float):
     return future.result().results[0]
 
 
-def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode, tmp_path: Path) -> None:
+@pytest.mark.parametrize("hosted", [False, True], ids=["own_process", "in_a_container"])
+def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode, tmp_path: Path,
+                                                        hosted: bool) -> None:
+    """A point's own node, or one of a container's (whose nodes are served on a thread of their own)."""
     duration, changed_kp = 5.0, 30_000.0  # the change is requested after 1 s; the rest leaves time for it
     layout = Simulation(load_scenario(LS20).model, load_scenario(LS20).with_duration(0.01)).layout
     target = layout[5]
@@ -121,9 +124,12 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
     simulator = start(*simulator_command(LS20, duration, f"record_path:={record}"))
     matched(ros, topics.CLOCK)  # before the controllers: the run (2 s of wall time) must not pass unseen
     heard_on_diagnostics(ros, "maglev: simulator")  # and the simulator's writers have matched the test's readers
-    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
-    start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
-          "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
+    if hosted:
+        start("ros2", "run", "maglev_control", "pid_container")
+    else:
+        start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+        start("ros2", "run", "maglev_control", "pid_controller", "--ros-args", "-r", f"__node:={target.name}",
+              "-r", f"__ns:={topics.CONTROL_NAMESPACE}")
     client = parameter_client(ros, f"{topics.CONTROL_NAMESPACE}/{target.name}")
     clock.wait_for(lambda m: m.clock.sec >= 1, timeout=60)
     refused = set_gain(client, "kp", -5.0)

@@ -21,10 +21,12 @@ import faulthandler
 import signal
 import sys
 import threading
+import traceback
 from collections.abc import Callable, Sequence
 from types import FrameType
 
 import rclpy
+from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
@@ -58,6 +60,7 @@ class _StopRequest:
 
 
 _stop = _StopRequest()
+_process_args: list[str] = []  # the arguments run_nodes initialised ROS with: a SideContext's too
 
 
 def request_stop(status: int = 0, reason: str = "finished") -> None:
@@ -92,6 +95,7 @@ def run_nodes(
     signal), or 2 when start-up fails with a :class:`StartupError`.
     """
     args = list(sys.argv if argv is None else argv)
+    _process_args[:] = args
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     _install_signal_handlers()
     nodes: Sequence[Node] = ()
@@ -128,6 +132,54 @@ def run_nodes(
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_IGN)
     return _stop.status
+
+
+class SideContext:
+    """Nodes in a ROS context, hence a DDS participant, of their own, spun on a thread of their own.
+
+    For nodes that serve only parameters and services next to a node on the lockstep path. A sample
+    whose writer sends it to several readers at once (a sensor frame that a recorder reads too) is
+    offered by the receiving participant to every reader it has, each checking whether it is
+    matched: a PID container's 26 control-point nodes bring some 200 such readers (parameter and
+    type-description services), which made that loop about 40 us of every frame's delivery.
+    The nodes here keep their names, parameters (the process's ``--ros-args`` apply) and services.
+    """
+
+    def __init__(self) -> None:
+        self.context = Context()
+        rclpy.init(args=_process_args, context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.nodes: list[Node] = []
+        self._stopping = threading.Event()
+        self._thread = threading.Thread(target=self._spin, name="side-context", daemon=True)
+
+    def add_node(self, node: Node) -> None:
+        """Spin ``node`` here (it must have been created with ``context=self.context``)."""
+        self.executor.add_node(node)
+        self.nodes.append(node)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def _spin(self) -> None:
+        try:
+            while not self._stopping.is_set() and self.context.ok():
+                self.executor.spin_once(timeout_sec=_STOP_POLL_SECONDS)
+        except Exception:  # a failing callback must end the process, not just this thread
+            traceback.print_exc()
+            request_stop(1, "a callback of a side context failed")
+
+    def close(self) -> None:
+        """Stop the thread, then destroy the nodes and the context (from the caller's thread)."""
+        self._stopping.set()
+        if self._thread.is_alive():
+            self._thread.join()
+        for node in self.nodes:
+            self.executor.remove_node(node)
+        self.executor.shutdown()
+        for node in self.nodes:
+            node.destroy_node()
+        self.context.try_shutdown()
 
 
 def _watched(step: Callable[..., object], *args: object) -> None:

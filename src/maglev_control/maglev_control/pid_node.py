@@ -2,9 +2,11 @@
 
 ``pid_controller`` is one control point's node in its own process; it answers
 every sensor frame with a ``ControlVoltage``. ``pid_container`` hosts many
-such nodes in one process (composition: one executor, N nodes). Its nodes
-share one sensor subscription and answer together with one
-``ControlVoltageBatch`` per frame, which keeps a 52-point lockstep loop fast;
+such nodes in one process. Its nodes share one sensor subscription and answer
+together with one ``ControlVoltageBatch`` per frame, which keeps a 52-point
+lockstep loop fast; the control-point nodes, which serve only their
+parameters, live in a DDS participant of their own on a thread of their own
+(:class:`maglev_common.runtime.SideContext`), away from the frames' path;
 the container reads frames and writes answers as CDR bytes with NumPy
 (:mod:`maglev_common.cdr`), since rclpy's typed messages cost more than the
 control law.
@@ -20,9 +22,11 @@ run reproduces an in-process run.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Sequence
 
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -30,7 +34,7 @@ from maglev_common import topics
 from maglev_common.cdr import Fields, codec
 from maglev_common.counting import CountedPublisher, counts_text
 from maglev_common.qos import CONTROL_LOOP, LATCHED
-from maglev_common.runtime import StartupError, request_stop, run_nodes
+from maglev_common.runtime import SideContext, StartupError, request_stop, run_nodes
 from maglev_control.answers import BankAnswer, ControlPointAnswer
 from maglev_control.gains import GAIN_KEYS, GainSet, load_gains
 from maglev_control.pid import CascadePID, Gains, PIDBank, PIDParams
@@ -62,8 +66,8 @@ class PidControllerNode(Node):
     configured by the container, which does the I/O for all its nodes.
     """
 
-    def __init__(self, name: str = "pid_controller", standalone: bool = True) -> None:
-        super().__init__(name, namespace=topics.CONTROL_NAMESPACE)
+    def __init__(self, name: str = "pid_controller", standalone: bool = True, context: Context | None = None) -> None:
+        super().__init__(name, namespace=topics.CONTROL_NAMESPACE, context=context)
         self.standalone = standalone
         self.state: ControlPointAnswer | None = None
         self.on_params_changed = None  # a container's hook: keep its bank in step with these gains
@@ -180,6 +184,8 @@ class PidContainer(Node):
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
         warm_up()  # the compiled law loaded before the first frame, which must not wait for it
         self.children: list[PidControllerNode] = []
+        self.side: SideContext | None = None  # the children's own participant (see SideContext)
+        self.gain_changes: deque[tuple[int, PIDParams]] = deque()  # from the side thread, applied per frame
         self.bank: BankAnswer | None = None
         self._frame_id = ""  # the vehicle's name, which every frame carries
         self._writer = None  # answers' CDR template, once every hosted point has answered a frame
@@ -212,10 +218,12 @@ class PidContainer(Node):
     def _on_layout(self, layout: VehicleLayout) -> None:
         if self.children:
             return
+        self.side = SideContext()
         try:
             gain_set = gain_set_for(self, layout)
             for point in self._hosted_points(layout):
-                child = PidControllerNode(point.name, standalone=False)
+                child = PidControllerNode(point.name, standalone=False, context=self.side.context)
+                self.side.add_node(child)
                 self.children.append(child)
                 child.configure(point, layout, gain_set)
         except StartupError as error:
@@ -226,13 +234,15 @@ class PidContainer(Node):
                                [child.point.id for child in self.children])
         self._frame_id = layout.header.frame_id
         for row, child in enumerate(self.children):
-            child.on_params_changed = lambda params, row=row: self.bank.bank.set_params(row, params)
-            self.executor.add_node(child)
+            child.on_params_changed = lambda params, row=row: self.gain_changes.append((row, params))
+        self.side.start()
         self.get_logger().info(f"hosting {len(self.children)} control points of {layout.vehicle}")
 
     def _on_frame(self, data: bytes) -> None:
         if self.bank is None:
             return
+        while self.gain_changes:  # a gain set meanwhile acts from this frame on
+            self.bank.bank.set_params(*self.gain_changes.popleft())
         frame = codec(SensorFrame).decode(data)
         self.bank.answer(frame)
         self._batch.publish(self._answer_bytes(frame))
@@ -252,8 +262,8 @@ class PidContainer(Node):
 
     def close(self) -> None:
         self.get_logger().info(f"published: {counts_text([self._batch])}")
-        for child in self.children:
-            child.destroy_node()
+        if self.side is not None:
+            self.side.close()  # destroys the children
 
 
 def main(argv: Sequence[str] | None = None) -> int:
