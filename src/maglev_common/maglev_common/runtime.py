@@ -29,6 +29,7 @@ import rclpy
 from rclpy.context import Context
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import Executor, SingleThreadedExecutor
+from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -151,20 +152,25 @@ class SideContext:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.nodes: list[Node] = []
         self._stopping = threading.Event()
+        self._wake_up: GuardCondition | None = None
         self._thread = threading.Thread(target=self._spin, name="side-context", daemon=True)
 
     def add_node(self, node: Node) -> None:
         """Spin ``node`` here (it must have been created with ``context=self.context``)."""
         self.executor.add_node(node)
         self.nodes.append(node)
+        if self._wake_up is None:  # what ends the thread's wait on close(): a callback, so spin_once returns
+            self._wake_up = node.create_guard_condition(lambda: None)
 
     def start(self) -> None:
         self._thread.start()
 
     def _spin(self) -> None:
+        # No timeout: each return rebuilds the wait set of every node in Python, holding the GIL that the
+        # lockstep thread needs (a 0.1 s poll made 2 % of real-time voltages late). close() wakes it.
         try:
             while not self._stopping.is_set() and self.context.ok():
-                self.executor.spin_once(timeout_sec=_STOP_POLL_SECONDS)
+                self.executor.spin_once()
         except Exception:  # a failing callback must end the process, not just this thread
             traceback.print_exc()
             request_stop(1, "a callback of a side context failed")
@@ -172,6 +178,8 @@ class SideContext:
     def close(self) -> None:
         """Stop the thread, then destroy the nodes and the context (from the caller's thread)."""
         self._stopping.set()
+        if self._wake_up is not None:
+            self._wake_up.trigger()
         if self._thread.is_alive():
             self._thread.join()
         for node in self.nodes:
