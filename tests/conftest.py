@@ -21,7 +21,7 @@ def workspace() -> None:
 
 @pytest.hookimpl(hookwrapper=True)
 def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None) -> Iterator[None]:
-    item.stash[_FIRST_STARTED] = len(STARTED)
+    STARTED[:] = [p for p in STARTED if p.popen.poll() is None]  # earlier tests' processes that still run
     yield
 
 
@@ -36,13 +36,8 @@ def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo) -> Itera
     report = outcome.get_result()
     if not report.failed:
         return
-    first = item.stash.get(_FIRST_STARTED, len(STARTED))
-    involved = [p for k, p in enumerate(STARTED) if k >= first or p.popen.poll() is None]
-    for process in involved:
+    for process in STARTED:
         report.sections.append((f"process {process.pid} ({' '.join(process.command[:4])})", process.describe()))
-
-
-_FIRST_STARTED = pytest.StashKey[int]()
 
 
 @pytest.fixture

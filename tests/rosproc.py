@@ -23,7 +23,7 @@ from pace import Patience
 
 REPO = Path(__file__).resolve().parent.parent
 
-#: Every process started so far, in order: a failing test's report shows the output of those it involved.
+#: The processes started by the current test and those still running, in order (see conftest's report hook).
 STARTED: list[RosProcess] = []
 
 
