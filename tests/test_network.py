@@ -298,8 +298,10 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     held: list[ControlVoltage] = []
 
     def respond(frame: SensorFrame) -> None:
-        if held and held[-1].step == frame.step:
-            return  # a re-sent frame
+        if held and held[-1].step == frame.step:  # a re-sent frame: the simulator has not got its answer
+            if frame.step <= CALIBRATION:  # lost before the simulator's reader matched: answer again, as a
+                voltages.publish(held[-1])  # PID node does (else the lockstep start waits for startup_timeout)
+            return
         values = (frame.gap, frame.gap_rate, frame.acceleration, frame.current)
         answer = ControlVoltage(header=frame.header, control_point_id=late_point.id, step=frame.step,
                                 voltage=controller.update(*(float(v[late_point.id]) for v in values)))
