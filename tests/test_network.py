@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import signal
+import sys
 import textwrap
 from importlib import resources
 from pathlib import Path
@@ -159,7 +160,29 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
     assert controller.update(*inputs(first)) == recorded["voltage"][first, target.id]
 
 
+# A participant that only holds ports: it exits on SIGINT like a node.
+PORT_HOLDER = textwrap.dedent("""\
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    rclpy.init()
+    node = rclpy.create_node("port_holder")
+    print("holding the freed ports", flush=True)
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+""")
+
+
 def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, ros: RosTestNode) -> None:
+    """The simulator names the dead points, drives them on the standby, and hands them back on rejoin.
+
+    Fast DDS 3.2's shared-memory transport can keep the simulator writing into the killed
+    participant's old port segment (when its listener died where the transport's watchdog cannot
+    tell), and a restart that takes over the freed port then never hears the simulator (measured: 1
+    restart in 30 under a half-core cap). A port holder takes the freed ports first, so the
+    replacement gets ports the simulator opens afresh and the test checks the rejoin, not that.
+    """
     timeout = scaled(0.5)
     survivors = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                             "-r", "__node:=pid_container_0", "-p", "partition:=0/2"])
@@ -168,7 +191,7 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
     events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
     diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
     clock = ros.listen(Clock, topics.CLOCK, MONITORING)
-    replacement = None
+    replacement = holder = None
     try:
         # Long enough that the replacement (start-up plus discovery: seconds) joins a running run.
         simulator = start(*simulator_command(LS20, 120.0, f"controller_timeout:={timeout}"))
@@ -188,6 +211,8 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         assert error
         assert survivors.popen.poll() is None and simulator.popen.poll() is None
 
+        holder = RosProcess([sys.executable, "-c", PORT_HOLDER])
+        holder.wait_for_line("holding the freed ports")
         replacement = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                                   "-r", "__node:=pid_container_1", "-p", "partition:=1/2"])
         for point in range(10, 20):
@@ -196,7 +221,7 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         assert survivors.popen.poll() is None and simulator.popen.poll() is None
         assert simulator.stop(signal.SIGINT) == 0
     finally:
-        for process in (survivors, victim, replacement):
+        for process in (survivors, victim, replacement, holder):
             if process is not None:
                 process.stop()
 
