@@ -18,6 +18,8 @@ from maglev_common.qos import MONITORING
 
 LS20 = "ls20_german_high_80kmh"
 HS77 = "hs77_harmonic_600kmh"
+# DDS over UDP alone, no shared memory: for processes on emulated hosts, and for runs that SIGKILL one.
+UDP_ONLY = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
 
 
 # The simulator's wall-clock limits, at this run's pace: a slow day must not fault a working controller.

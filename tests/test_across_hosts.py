@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from network import simulator_command
+from network import UDP_ONLY, simulator_command
 from pace import scaled
 from rosproc import RosProcess
 
@@ -28,8 +28,6 @@ pytestmark = [
 ]
 
 SCENARIO, DURATION = "ls20_german_high_80kmh", 4.0  # outlasts the listener's discovery
-# Each host talks over its virtual Ethernet only: no shared memory, no loopback shortcut.
-NETWORK_ENV = {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SUBNET", "FASTDDS_BUILTIN_TRANSPORTS": "UDPv4"}
 
 
 def ip(*args: str) -> None:
@@ -42,7 +40,8 @@ class Hosts:
 
     def run(self, role: str, *command: str) -> RosProcess:
         """Start ``command`` on host ``role`` (``ip netns exec`` execs it: same PID)."""
-        return RosProcess(["ip", "netns", "exec", self.names[role], *command], env=NETWORK_ENV)
+        # its virtual Ethernet only: no shared memory, no loopback shortcut
+        return RosProcess(["ip", "netns", "exec", self.names[role], *command], env=UDP_ONLY)
 
 
 @pytest.fixture

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 import signal
-import sys
 import textwrap
 from importlib import resources
 from pathlib import Path
@@ -13,7 +12,7 @@ import numpy as np
 import pytest
 from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
-from network import HS77, LS20, containers, heard_on_diagnostics, matched, simulator_command
+from network import HS77, LS20, UDP_ONLY, containers, heard_on_diagnostics, matched, simulator_command
 from pace import scaled
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -160,29 +159,18 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
     assert controller.update(*inputs(first)) == recorded["voltage"][first, target.id]
 
 
-# A participant that only holds ports: it exits on SIGINT like a node.
-PORT_HOLDER = textwrap.dedent("""\
-    import rclpy
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init()
-    node = rclpy.create_node("port_holder")
-    print("holding the freed ports", flush=True)
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-""")
-
-
-def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, ros: RosTestNode) -> None:
+def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, monkeypatch) -> None:
     """The simulator names the dead points, drives them on the standby, and hands them back on rejoin.
 
-    Fast DDS 3.2's shared-memory transport can keep the simulator writing into the killed
-    participant's old port segment (when its listener died where the transport's watchdog cannot
-    tell), and a restart that takes over the freed port then never hears the simulator (measured: 1
-    restart in 30 under a half-core cap). A port holder takes the freed ports first, so the
-    replacement gets ports the simulator opens afresh and the test checks the rejoin, not that.
+    Over UDP alone: Fast DDS 3.2's shared-memory transport does not survive a SIGKILL that lands
+    inside its receive loop. Measured over 30-40 kills each: the simulator then either blocks for
+    good in a publish (on a lock the dead process held), or keeps writing into the dead process's
+    old port, so that the restart, which takes over that port, never hears it. The test is about
+    the simulator's fail-safe, not that (the README says what users can do about it).
     """
+    for name, value in UDP_ONLY.items():
+        monkeypatch.setenv(name, value)  # for the listener below and every process started here
+    ros = RosTestNode("kill_test_listener")
     timeout = scaled(0.5)
     survivors = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                             "-r", "__node:=pid_container_0", "-p", "partition:=0/2"])
@@ -191,7 +179,7 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
     events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
     diagnostics = ros.listen(DiagnosticArray, topics.DIAGNOSTICS, MONITORING)
     clock = ros.listen(Clock, topics.CLOCK, MONITORING)
-    replacement = holder = None
+    replacement = None
     try:
         # Long enough that the replacement (start-up plus discovery: seconds) joins a running run.
         simulator = start(*simulator_command(LS20, 120.0, f"controller_timeout:={timeout}"))
@@ -211,8 +199,6 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         assert error
         assert survivors.popen.poll() is None and simulator.popen.poll() is None
 
-        holder = RosProcess([sys.executable, "-c", PORT_HOLDER])
-        holder.wait_for_line("holding the freed ports")
         replacement = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                                   "-r", "__node:=pid_container_1", "-p", "partition:=1/2"])
         for point in range(10, 20):
@@ -221,9 +207,10 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         assert survivors.popen.poll() is None and simulator.popen.poll() is None
         assert simulator.stop(signal.SIGINT) == 0
     finally:
-        for process in (survivors, victim, replacement, holder):
+        for process in (survivors, victim, replacement):
             if process is not None:
                 process.stop()
+        ros.close()
 
 
 def test_bad_voltages_are_rejected_and_counted_never_integrated(start, ros: RosTestNode, tmp_path: Path) -> None:
