@@ -69,3 +69,22 @@ def ros():
     node = RosTestNode()
     yield node
     node.close()
+
+
+@pytest.fixture
+def ros_over_udp(monkeypatch: pytest.MonkeyPatch):
+    """``ros``, and every process the test starts, over UDP alone: for tests that SIGKILL a node.
+
+    Fast DDS 3.2's shared-memory transport does not survive a SIGKILL that lands inside its
+    receive loop: the simulator can then block for good in a publish, on a lock the dead process
+    held, or keep writing into the dead process's old port, which a restart takes over and never
+    hears (each seen within 30-40 kills under a half-core cap; over UDP, 0 in 40).
+    """
+    from network import UDP_ONLY
+    from rosnode import RosTestNode
+
+    for name, value in UDP_ONLY.items():
+        monkeypatch.setenv(name, value)  # read by rclpy.init below and by every process started after
+    node = RosTestNode()
+    yield node
+    node.close()

@@ -99,7 +99,9 @@ def test_network_with_the_guideway_node_equals_the_staggered_in_process_run(star
     assert plot_guideway(bag, tmp_path).name == "guideway.png" and (tmp_path / "guideway.png").stat().st_size > 0
 
 
-def test_a_killed_guideway_node_ends_the_run_with_an_error_that_names_it(start, ros: RosTestNode) -> None:
+def test_a_killed_guideway_node_ends_the_run_with_an_error_that_names_it(start, ros_over_udp: RosTestNode) -> None:
+    """Over UDP (``ros_over_udp``): the timeout is under test here, not Fast DDS's shared memory."""
+    ros = ros_over_udp
     timeout, duration = scaled(0.5), 60.0
     events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
     clock = ros.listen(Clock, topics.CLOCK, MONITORING)

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from ament_index_python.packages import get_package_prefix
 from diagnostic_msgs.msg import DiagnosticArray
-from network import HS77, LS20, UDP_ONLY, containers, heard_on_diagnostics, matched, simulator_command
+from network import HS77, LS20, containers, heard_on_diagnostics, matched, simulator_command
 from pace import scaled
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
@@ -159,18 +159,12 @@ def test_kp_changed_at_run_time_acts_from_the_next_step(start, ros: RosTestNode,
     assert controller.update(*inputs(first)) == recorded["voltage"][first, target.id]
 
 
-def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, monkeypatch) -> None:
+def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(start, ros_over_udp: RosTestNode) -> None:
     """The simulator names the dead points, drives them on the standby, and hands them back on rejoin.
 
-    Over UDP alone: Fast DDS 3.2's shared-memory transport does not survive a SIGKILL that lands
-    inside its receive loop. Measured over 30-40 kills each: the simulator then either blocks for
-    good in a publish (on a lock the dead process held), or keeps writing into the dead process's
-    old port, so that the restart, which takes over that port, never hears it. The test is about
-    the simulator's fail-safe, not that (the README says what users can do about it).
+    Over UDP (``ros_over_udp``): the fail-safe is under test here, not Fast DDS's shared memory.
     """
-    for name, value in UDP_ONLY.items():
-        monkeypatch.setenv(name, value)  # for the listener below and every process started here
-    ros = RosTestNode("kill_test_listener")
+    ros = ros_over_udp
     timeout = scaled(0.5)
     survivors = RosProcess([executable("maglev_control", "pid_container"), "--ros-args",
                             "-r", "__node:=pid_container_0", "-p", "partition:=0/2"])
@@ -210,7 +204,6 @@ def test_killed_pid_process_is_reported_by_name_and_a_restarted_one_rejoins(star
         for process in (survivors, victim, replacement):
             if process is not None:
                 process.stop()
-        ros.close()
 
 
 def test_bad_voltages_are_rejected_and_counted_never_integrated(start, ros: RosTestNode, tmp_path: Path) -> None:
