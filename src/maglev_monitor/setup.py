@@ -10,7 +10,7 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test"]),
-    package_data={PACKAGE: ["config/*.yaml", "sweeps/*.yaml"]},
+    package_data={PACKAGE: ["config/*.yaml", "sweeps/*.yaml", "corpora/*.yaml"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
@@ -28,6 +28,7 @@ setup(
             "monitor = maglev_monitor.monitor_node:main",
             "sweep = maglev_monitor.sweep:main",
             "analyze = maglev_monitor.analysis:main",
+            "calibrate = maglev_monitor.calibrate:main",
         ],
     },
 )

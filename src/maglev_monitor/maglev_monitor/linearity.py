@@ -1,0 +1,112 @@
+"""Magnet nonlinearity: how far the magnets' forces leave every linear law over a window.
+
+The vehicle is linear but for its magnets: the force of an electromagnet
+goes with (current / gap)^2, its inductance with 1 / gap, and its converter
+clips voltage and current.  The linearised twin replaces all of that by the
+tangent at the operating point, so the vehicle departs from its twin exactly
+as far as its magnets depart from a linear law.  Per control point the window's
+force is fitted by least squares with a plane in (current, gap),
+
+    F ~ F0 + a (i - mean i) + b (gap - mean gap),
+
+and the residual is the part of the force no linearisation explains; the
+kind's **force share** pools the points by energy,
+
+    s = sqrt(sum_k RMS(residual_k)^2 / sum_k var(F_k)),
+
+so quiet points (a guidance magnet on a vertical-only track, whose force
+varies by round-off) weigh nothing.  A kind whose dynamic force is below
+``QUIET`` of its static force has no share (NaN).  Nothing here needs the
+magnet's constants: the fit absorbs them, whatever the magnet type.
+
+Where a converter limit binds (the current at the edge of its range, or the
+voltage command at its limit) the loop itself is clipped: ``saturation`` is
+the share of samples where any point of the kind is at a limit.
+
+The share is reported on the DN scale: ``scale * s``.  Intra-wave frequency
+modulation of depth e (the DN oracle cos(w t + e sin 2wt), DN = sqrt(2) e)
+puts e / 2 of the signal into its third harmonic, a share of e / 2: so a DN
+reads about 2 sqrt(2) = 2.83 times the share of the signal that is not its
+linear part, and ``scale`` 2.83 puts WARNING (0.1) at a share of 3.5 % and
+CRITICAL (0.2) at 7 %.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+#: dynamic force RMS below this fraction of the mean force: the kind is quiet (no share)
+QUIET = 1e-7
+#: DN-scale factor of a share (see the module text): 2 sqrt(2)
+DN_SCALE = 2.0 * math.sqrt(2.0)
+#: DN-scale factor of the saturation share: 1 % of the samples clipped reads 0.1 (WARNING), 2 % CRITICAL
+SATURATION_SCALE = 10.0
+#: the CDN's DNs count only over windows whose magnet value reaches this (the magnets leave a linear law)
+MAGNET_GATE = 0.1
+
+
+@dataclass(frozen=True)
+class MagnetLinearity:
+    """One kind's magnet nonlinearity over a window."""
+
+    share: float  #: force share (NaN: quiet)
+    saturation: float  #: share of samples with a converter limit binding at some point of the kind
+    points: int
+
+    @property
+    def valid(self) -> bool:
+        return math.isfinite(self.share)
+
+    def dn_equivalent(self, scale: float = DN_SCALE) -> float:
+        return scale * self.share if self.valid else float("nan")
+
+
+def force_share(gap: np.ndarray, current: np.ndarray, force: np.ndarray) -> float:
+    """Pooled residual share of the best plane F(i, gap) per point; arrays (samples, points)."""
+    gap, current, force = (_columns(a) for a in (gap, current, force))
+    f = force - force.mean(axis=0)
+    residual = np.empty_like(f)
+    for k in range(f.shape[1]):  # per point: least squares on unit-norm columns (a constant one drops out)
+        columns = np.column_stack([current[:, k] - current[:, k].mean(), gap[:, k] - gap[:, k].mean()])
+        norms = np.linalg.norm(columns, axis=0)
+        columns = columns[:, norms > 0.0] / norms[norms > 0.0]
+        if columns.shape[1]:
+            coef = np.linalg.lstsq(columns, f[:, k], rcond=1e-10)[0]
+            residual[:, k] = f[:, k] - columns @ coef
+        else:
+            residual[:, k] = f[:, k]
+    variance = (f * f).sum()
+    static = np.abs(force.mean(axis=0)).sum()
+    n = force.shape[0]
+    if n < 3 or variance <= (QUIET * static) ** 2 * n:
+        return float("nan")
+    return float(np.sqrt((residual * residual).sum() / variance))
+
+
+def _columns(a: np.ndarray) -> np.ndarray:
+    """Samples x points (a single point's 1-D series becomes one column)."""
+    a = np.asarray(a, dtype=float)
+    return a.reshape(-1, 1) if a.ndim == 1 else a
+
+
+def saturation_share(current: np.ndarray, voltage: np.ndarray | None, current_min: np.ndarray,
+                     current_max: np.ndarray, voltage_limit: np.ndarray, tolerance: float = 1e-6) -> float:
+    """Share of samples (rows) where some point's current is at its range's edge or its voltage at the limit."""
+    current = _columns(current)
+    span = np.maximum(current_max - current_min, 1e-12)
+    at = (current <= current_min + tolerance * span) | (current >= current_max - tolerance * span)
+    if voltage is not None:
+        at |= np.abs(np.asarray(voltage, dtype=float)) >= voltage_limit * (1.0 - tolerance)
+    return float(np.mean(np.any(at, axis=1))) if at.size else 0.0
+
+
+def magnet_linearity(gap: np.ndarray, current: np.ndarray, force: np.ndarray, voltage: np.ndarray | None,
+                     current_min: np.ndarray, current_max: np.ndarray,
+                     voltage_limit: np.ndarray) -> MagnetLinearity:
+    """A kind's force share and saturation over a window (arrays: samples x points of the kind)."""
+    return MagnetLinearity(force_share(gap, current, force),
+                           saturation_share(current, voltage, current_min, current_max, voltage_limit),
+                           int(_columns(force).shape[1]))
