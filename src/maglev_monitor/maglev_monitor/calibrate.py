@@ -193,7 +193,7 @@ def _kinds_of(layout: list[dict[str, Any]]) -> dict[str, np.ndarray]:
 
 
 def magnet_rows(result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, float]]:
-    """Per window: each kind's force share and saturation from what the monitor receives (measured)."""
+    """Per window: each kind's force share and saturation (current limits) from what the monitor receives."""
     series, layout = result.series, result.layout
     limits = {key: np.array([c[key] for c in layout]) for key in ("current_min", "current_max", "voltage_limit")}
     rows = []
@@ -201,7 +201,7 @@ def magnet_rows(result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, fl
         row: dict[str, float] = {}
         for kind, ix in _kinds_of(layout).items():
             m = magnet_linearity(series["gap"][lo:hi, ix], series["current"][lo:hi, ix], series["force"][lo:hi, ix],
-                                 series["voltage"][lo:hi, ix], limits["current_min"][ix],
+                                 None, limits["current_min"][ix],
                                  limits["current_max"][ix], limits["voltage_limit"][ix])
             row[f"{kind}_share"], row[f"{kind}_saturation"] = m.share, m.saturation
         rows.append(row)
@@ -210,8 +210,8 @@ def magnet_rows(result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, fl
 
 def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     """One case: the twin pair, the truth and every method's monitor windows (a JSON-able dict)."""
-    from .rolling import CDN_SOURCE, Monitor
-    from .sweep import channel_series, monitor_config
+    from .rolling import CDN_SOURCE
+    from .sweep import channel_series, monitor_config, run_monitor
 
     t0 = time.perf_counter()
     config = monitor_config(spec["monitor"])
@@ -226,7 +226,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
              "label": t.label(), "gap_excursion": t.gap_excursion, "time_to_loss": (loss - t.end) if loss else None,
              **{f"nu_{c}": v for c, v in t.channels.items()}, **m} for t, m in zip(truth, magnets, strict=True)]
     for method in spec["methods"]:
-        updates = Monitor(_with_method(config, method)).push(measured)
+        updates = run_monitor(_with_method(config, method), pair.vehicle)
         for row, u in zip(rows, updates, strict=False):
             row[f"cdn[{method}]"] = u.cdn.value if u.cdn.valid else None
             for name, r in u.channels.items():

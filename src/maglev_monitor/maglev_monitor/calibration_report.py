@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .linearity import DN_SCALE, MAGNET_GATE, SATURATION_SCALE
+from .linearity import DN_SCALE, SATURATION_SCALE
 
 WARNING, CRITICAL = 0.1, 0.2
 LINEAR_BELOW, NONLINEAR_FROM, STRONG_FROM = 0.01, 0.10, 0.20
@@ -123,26 +123,20 @@ def roc(rows: Sequence[dict[str, Any]], score: Score, thresholds: Sequence[float
 
 
 def magnet_value(row: dict[str, Any], scale: float = DN_SCALE, saturation_scale: float = SATURATION_SCALE) -> float:
-    """The magnet source over a window: the larger of the force share and the saturation, on the DN scale."""
-    shares = [_num(row.get(f"{kind}_share")) for kind in ("levitation", "guidance")]
-    saturation = [_num(row.get(f"{kind}_saturation")) for kind in ("levitation", "guidance")]
-    values = [scale * v for v in shares if math.isfinite(v)] + [saturation_scale * v for v in saturation
-                                                                 if math.isfinite(v)]
+    """The magnet source over a window as the monitor forms it: per kind, the force share plus the saturation
+    on the DN scale; the largest kind."""
+    values = []
+    for kind in ("levitation", "guidance"):
+        share, saturation = _num(row.get(f"{kind}_share")), _num(row.get(f"{kind}_saturation"))
+        if math.isfinite(share):
+            values.append(scale * share + saturation_scale * (saturation if math.isfinite(saturation) else 0.0))
     return max(values, default=math.nan)
 
 
-def gated_cdn(row: dict[str, Any], method: str, gate: float = MAGNET_GATE) -> float:
-    """A method's CDN where the magnets leave their linear law over the window (magnet value >= gate), else 0."""
-    cdn = _num(row.get(f"cdn[{method}]"))
-    return cdn if magnet_value(row) >= gate else (0.0 if math.isfinite(cdn) else cdn)
-
-
 def alarm_scores(methods: Sequence[str]) -> dict[str, Score]:
-    """The scores a corpus compares: each method's CDN, the magnet source, and both joined."""
+    """The scores a corpus compares: each method's CDN and the magnet value alone."""
     scores: dict[str, Score] = {f"CDN {m}": (lambda r, m=m: _num(r.get(f"cdn[{m}]"))) for m in methods}
-    scores["magnet source"] = magnet_value
-    for m in methods:
-        scores[f"max(magnet, gated CDN {m})"] = lambda r, m=m: max(magnet_value(r), gated_cdn(r, m))
+    scores["magnet value alone"] = magnet_value
     return scores
 
 

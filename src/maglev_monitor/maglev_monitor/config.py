@@ -25,6 +25,7 @@ import yaml
 from .alarm import AlarmThresholds
 from .cdn import RULES, CdnComponent
 from .dn import DnParams
+from .linearity import MagnetConfig
 from .methods import DEFAULT_METHOD, method_problem
 
 DEFAULT_VEHICLE = "hs77"
@@ -112,6 +113,7 @@ class MonitorConfig:
     dn: DnParams
     method: str = DEFAULT_METHOD  #: DN method (see maglev_monitor.methods)
     gap_margin: GapMarginConfig = GapMarginConfig()
+    magnets: MagnetConfig = MagnetConfig()  #: the magnet value (method part ``magnet``)
 
     @property
     def window_samples(self) -> int:
@@ -222,6 +224,12 @@ def _gap_margin(node: _Node) -> GapMarginConfig:
     return GapMarginConfig(_alarm(node, GAP_THRESHOLDS), hold)
 
 
+def _magnets(node: _Node) -> MagnetConfig:
+    return MagnetConfig(scale=node.number("scale", MagnetConfig.scale, positive=True),
+                        saturation_scale=node.number("saturation_scale", MagnetConfig.saturation_scale, minimum=0),
+                        gate=node.number("gate", MagnetConfig.gate, minimum=0))
+
+
 def _choice(node: _Node, key: str, choices: tuple[str, ...], default: Any = dataclasses.MISSING) -> str:
     value = node.text(key, default)
     if value not in choices:
@@ -327,6 +335,7 @@ def parse_config(data: Any, origin: str = "<config>") -> MonitorConfig:
         dn=_dn_params(root.child("dn", {})),
         method=_method(root),
         gap_margin=_gap_margin(root.child("gap_margin", {})),
+        magnets=_magnets(root.child("magnets", {})),
     )
     root.done()
     return config

@@ -96,8 +96,9 @@ def saturation_share(current: np.ndarray, voltage: np.ndarray | None, current_mi
                      current_max: np.ndarray, voltage_limit: np.ndarray, tolerance: float = 1e-6) -> float:
     """Share of samples (rows) where some point's current is at its range's edge or its voltage at the limit."""
     current = _columns(current)
-    span = np.maximum(current_max - current_min, 1e-12)
-    at = (current <= current_min + tolerance * span) | (current >= current_max - tolerance * span)
+    lo, hi = np.asarray(current_min, dtype=float), np.asarray(current_max, dtype=float)
+    span = np.where(np.isfinite(hi - lo), np.maximum(hi - lo, 1e-12), 1.0)
+    at = (current <= lo + tolerance * span) | (current >= hi - tolerance * span)
     if voltage is not None:
         at |= np.abs(np.asarray(voltage, dtype=float)) >= voltage_limit * (1.0 - tolerance)
     return float(np.mean(np.any(at, axis=1))) if at.size else 0.0
@@ -110,3 +111,61 @@ def magnet_linearity(gap: np.ndarray, current: np.ndarray, force: np.ndarray, vo
     return MagnetLinearity(force_share(gap, current, force),
                            saturation_share(current, voltage, current_min, current_max, voltage_limit),
                            int(_columns(force).shape[1]))
+
+
+#: the alarm source and channel name of the magnet value
+MAGNET_SOURCE = "magnet_linearity"
+#: the sample keys of the magnet blocks a monitor is pushed (each samples x control points)
+MAGNET_KEYS = ("magnet_gap", "magnet_current", "magnet_force")
+
+
+@dataclass(frozen=True)
+class MagnetConfig:
+    """How the magnet value is formed and used (the ``magnets`` block of a monitor configuration)."""
+
+    scale: float = DN_SCALE  #: DN scale of the force share
+    saturation_scale: float = SATURATION_SCALE  #: DN scale of the share of samples at a current limit
+    gate: float = MAGNET_GATE  #: the channels' DNs count only over windows whose magnet value reaches this
+
+
+@dataclass(frozen=True)
+class MagnetLayout:
+    """What the magnet value needs of the layout: each point's kind and converter current range."""
+
+    kinds: tuple[str, ...]
+    current_min: np.ndarray
+    current_max: np.ndarray
+
+    @property
+    def points(self) -> int:
+        return len(self.kinds)
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """Point indices per kind, in first-seen order."""
+        out: dict[str, list[int]] = {}
+        for k, kind in enumerate(self.kinds):
+            out.setdefault(kind, []).append(k)
+        return {kind: np.array(ix) for kind, ix in out.items()}
+
+
+def magnet_value(layout: MagnetLayout, config: MagnetConfig, gap: np.ndarray, current: np.ndarray,
+                 force: np.ndarray) -> tuple[float, str]:
+    """(value on the DN scale, explanation) over a window of every point's gap, current and force.
+
+    Per kind: ``scale`` times the force share plus ``saturation_scale`` times
+    the share of samples at a current limit (both nonlinearities the twin
+    lacks); the value is the largest over the kinds (NaN when every kind is
+    quiet or a sample is missing).
+    """
+    if not (np.all(np.isfinite(gap)) and np.all(np.isfinite(current)) and np.all(np.isfinite(force))):
+        return math.nan, "magnet data missing in the window"
+    best, parts = math.nan, []
+    for kind, ix in layout.columns().items():
+        m = magnet_linearity(gap[:, ix], current[:, ix], force[:, ix], None, layout.current_min[ix],
+                             layout.current_max[ix], np.full(ix.size, np.inf))
+        if not m.valid:
+            continue
+        value = config.scale * m.share + config.saturation_scale * m.saturation
+        parts.append(f"{kind}: force share {m.share:.2%}, at a current limit {m.saturation:.1%}")
+        best = value if not math.isfinite(best) else max(best, value)
+    return best, "; ".join(parts) or "magnets quiet"

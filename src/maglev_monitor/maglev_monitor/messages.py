@@ -31,7 +31,8 @@ def stamp_ns(header) -> int:
 
 def layout_of(message) -> Layout:
     """What the monitor needs of a ``VehicleLayout`` message."""
-    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body, p.nominal_gap)
+    points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body, p.nominal_gap,
+                                    p.current_min, p.current_max)
                    for p in message.control_points)
     return Layout(message.vehicle, message.control_period, points)
 
@@ -85,7 +86,10 @@ def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
         return stream.acceleration_rows(message.step, stamps, message.body_names, message.body_kinds,
                                         rows(message.vertical, samples), rows(message.lateral, samples))
     if kind == FORCES:
-        return stream.force_rows(message.step, stamps, message.control_point_ids, rows(message.force, samples))
+        extra = [rows(field, samples) if len(field) else None
+                 for field in (getattr(message, "gap", ()), getattr(message, "current", ()))]
+        return stream.force_rows(message.step, stamps, message.control_point_ids, rows(message.force, samples),
+                                 *extra)
     raise ValueError(f"unknown message kind {kind!r}")
 
 

@@ -31,7 +31,17 @@ countering one cause (``bench/bench_dn_methods.py`` measures them):
   what does not repeat, sensor noise or random vibration, is no harmonic
   distortion; 10 % noise on a cosine read DN 0.10 after bandlimit alone);
 - ``ensemble`` | ``complete_ensemble`` | ``mask``: emd's noise-assisted or
-  masked sifts instead of the plain sift.
+  masked sifts instead of the plain sift;
+- ``magnet``: a window-level part of the rolling monitor, not of one signal
+  (:mod:`maglev_monitor.linearity`): the window's magnets are tested against
+  a linear law in (current, gap); where they keep to one (magnet value below
+  ``magnets.gate``), no DN is attributed to nonlinearity and every channel
+  reads 0; the magnet value itself enters the CDN undiluted and raises the
+  ``magnet_linearity`` alarm.  Calibrated against the linearised twin
+  (``ros2 run maglev_monitor calibrate``), it is the default.
+
+The default, ``bandlimit+surrogate+periodic+magnet``, is the calibrated
+method; ``plain`` stays available by name as the published definition.
 """
 
 from __future__ import annotations
@@ -47,8 +57,9 @@ from scipy.signal import butter, sosfiltfilt
 from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, signal_dn
 
-PARTS = ("plain", "bandlimit", "floor", "surrogate", "periodic", *(k for k in SIFTS if k != "sift"))
-DEFAULT_METHOD = "plain"  #: of a file without ``method:`` (the packaged ones: bandlimit+surrogate+periodic)
+PARTS = ("plain", "bandlimit", "floor", "surrogate", "periodic", "magnet", *(k for k in SIFTS if k != "sift"))
+#: the calibrated method: of a file without ``method:``, of ``DnMethod()``, the sweeps and the analysis
+DEFAULT_METHOD = "bandlimit+surrogate+periodic+magnet"
 
 
 def method_problem(method: str) -> str:
@@ -160,6 +171,11 @@ class DnMethod:
         self.name = method
         self.parts = frozenset(method.split("+"))
         self.sift_kind = next((p for p in self.parts if p in SIFTS), "sift")
+
+    @property
+    def uses_magnets(self) -> bool:
+        """Whether the method gates the window by its magnets (a rolling monitor's part, see the module text)."""
+        return "magnet" in self.parts
 
     def params(self, params: DnParams) -> DnParams:
         """``params`` with the settings of the parts not chosen switched off."""

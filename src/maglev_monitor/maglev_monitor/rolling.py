@@ -41,6 +41,7 @@ from .cdn import CdnResult, combine
 from .config import MonitorConfig, load_config
 from .critical import FloatArray
 from .dn import NOT_SIGNIFICANT, DnParams, DnResult, check_window, compile_kernels
+from .linearity import MAGNET_KEYS, MAGNET_SOURCE, MagnetLayout, magnet_value
 from .methods import DnMethod, SurrogateTest, decides
 
 #: Source name of the CDN in alarm events and level maps.
@@ -109,7 +110,7 @@ class Monitor:
     """Rolling DN per channel, CDN and alarms, fed blocks of samples."""
 
     def __init__(self, config: MonitorConfig | None = None, start_time: float = 0.0, workers: int = 1,
-                 worker_niceness: int = 0) -> None:
+                 worker_niceness: int = 0, magnets: MagnetLayout | None = None) -> None:
         if workers < 1:
             raise ValueError(f"workers must be at least 1, got {workers}")
         if not 0 <= worker_niceness <= MAX_NICENESS:
@@ -121,10 +122,16 @@ class Monitor:
         self._pool: Executor | None = None
         n = self.config.window_samples
         self._buffers = {c.name: RingBuffer(n) for c in self.config.channels}
+        self.method = DnMethod(self.config.method)
+        # the magnet value (method part 'magnet'): every point's gap, current and force over the window
+        self.magnets = magnets if self.method.uses_magnets else None
+        self._magnet_buffers = {} if self.magnets is None else {
+            key: [RingBuffer(n) for _ in range(self.magnets.points)] for key in MAGNET_KEYS}
         sources = [c.name for c in self.config.channels] + [CDN_SOURCE]
+        if self.magnets is not None:
+            sources.append(MAGNET_SOURCE)
         self._alarms = {s: AlarmStateMachine(s, self.config.alarm) for s in sources}
         self.samples_seen = 0
-        self.method = DnMethod(self.config.method)
         self._passes_in_a_row = dict.fromkeys(self._buffers, 0)
 
     @property
@@ -136,8 +143,12 @@ class Monitor:
 
         A configured channel absent from ``samples`` is filled with NaN, so
         its DN reads invalid ('non-finite') until the window is clean again.
+        With the ``magnet`` method part, ``samples`` may also hold the blocks
+        ``magnet_gap``, ``magnet_current`` and ``magnet_force`` (samples x
+        control points of the layout), read likewise.
         """
-        blocks = self._blocks(samples)
+        magnet_blocks = {k: samples[k] for k in MAGNET_KEYS if k in samples}
+        blocks = self._blocks({k: v for k, v in samples.items() if k not in MAGNET_KEYS})
         total = next(iter(blocks.values())).size if blocks else 0
         updates: list[MonitorUpdate] = []
         done = 0
@@ -145,6 +156,7 @@ class Monitor:
             step = min(total - done, self.samples_to_next_hop())
             for name, buf in self._buffers.items():
                 buf.extend(blocks[name][done:done + step])
+            self._extend_magnets(magnet_blocks, done, step)
             done += step
             self.samples_seen += step
             if self._at_hop():
@@ -155,9 +167,13 @@ class Monitor:
         """DN, CDN and alarms over the current windows."""
         t0 = _time.perf_counter()
         now = self.start_time + self.samples_seen / self.config.source_rate_hz
-        dns = self._channel_dns()
+        magnet = self._magnet_result()
+        dns = self._channel_dns(magnet)
         cfg = self.config.cdn
         cdn = combine(dns, cfg.components, cfg.rule, cfg.min_components)
+        if magnet is not None:
+            cdn = with_magnet(cdn, magnet)
+            dns = {**dns, MAGNET_SOURCE: magnet}
         results: dict[str, DnResult | CdnResult] = {**dns, CDN_SOURCE: cdn}
         events = []
         for source, machine in self._alarms.items():
@@ -168,10 +184,36 @@ class Monitor:
         return MonitorUpdate(now, dns, cdn, self.levels, tuple(events),
                              _time.perf_counter() - t0)
 
-    def _channel_dns(self) -> dict[str, DnResult]:
-        """Each channel's DN: windows checked and decimated here, the analyses in the pool if there is one."""
+    def _extend_magnets(self, blocks: Mapping[str, ArrayLike], start: int, count: int) -> None:
+        """Append rows start..start+count of the magnet blocks (NaN where a block is absent)."""
+        for key, buffers in self._magnet_buffers.items():
+            block = blocks.get(key)
+            rows = (np.full((count, len(buffers)), np.nan) if block is None
+                    else np.asarray(block, dtype=float).reshape(-1, len(buffers))[start:start + count])
+            for k, buf in enumerate(buffers):
+                buf.extend(rows[:, k])
+
+    def _magnet_result(self) -> DnResult | None:
+        """The magnet value over the window; None without the magnet part or a magnet layout (a monitor of
+        channels alone: its DNs are not gated), invalid while the window lacks magnet data."""
+        if self.magnets is None:
+            return None
+        gap, current, force = (np.column_stack([b.values() for b in self._magnet_buffers[k]]) for k in MAGNET_KEYS)
+        value, reason = magnet_value(self.magnets, self.config.magnets, gap, current, force)
+        if not np.isfinite(value):
+            return DnResult.invalid(reason)
+        return DnResult(value, True, reason, raw=value)
+
+    def _channel_dns(self, magnet: DnResult | None = None) -> dict[str, DnResult]:
+        """Each channel's DN: windows checked and decimated here, the analyses in the pool if there is one.
+
+        With the magnet part, a window whose magnets keep a linear law (magnet
+        value below the gate) has no DN worth computing: every channel reads 0,
+        not significant, whatever intra-wave modulation its linear modes show.
+        """
         results: dict[str, DnResult] = {}
         jobs: dict[str, tuple] = {}
+        gate = self.config.magnets.gate
         for channel in self.config.channels:
             x = self._buffers[channel.name].values()
             reason = check_window(x, self.config.dn)  # on raw samples: flatness is scale-relative
@@ -181,6 +223,9 @@ class Monitor:
                     reason = f"quiet: RMS {rms:.3g} below the noise floor {channel.noise_floor:g}"
             if reason:
                 results[channel.name] = DnResult.invalid(reason)
+            elif magnet is not None and magnet.valid and magnet.value < gate:
+                results[channel.name] = DnResult(0.0, True, f"magnets within a linear law (magnet value "
+                                                 f"{magnet.value:.3f} < {gate:g})", status=NOT_SIGNIFICANT)
             else:
                 x = decimate(x, self.config.source_rate_hz, channel.rate_hz)
                 jobs[channel.name] = (self.config.method, x, channel.rate_hz, self.config.dn, channel.band_hz)
@@ -272,6 +317,20 @@ class Monitor:
     def _at_hop(self) -> bool:
         window, hop = self.config.window_samples, self.config.hop_samples
         return self.samples_seen >= window and (self.samples_seen - window) % hop == 0
+
+
+def with_magnet(cdn: CdnResult, magnet: DnResult) -> CdnResult:
+    """The CDN with the magnet value as a component that is not diluted: the larger of the two.
+
+    The DN components average; the magnets are where a maglev vehicle is
+    nonlinear, so their value raises the CDN alone.
+    """
+    if not magnet.valid:
+        return dataclasses.replace(cdn, reason="; ".join(r for r in (cdn.reason, f"{MAGNET_SOURCE}: {magnet.reason}")
+                                                        if r))
+    if cdn.valid and cdn.value >= magnet.value:
+        return dataclasses.replace(cdn, used=(*cdn.used, MAGNET_SOURCE))
+    return dataclasses.replace(cdn, value=magnet.value, valid=True, used=(*cdn.used, MAGNET_SOURCE))
 
 
 #: The lowest priority a worker can take (POSIX nice values run from 0, the default, to 19).

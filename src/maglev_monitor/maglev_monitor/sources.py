@@ -42,6 +42,8 @@ class ControlPointInfo:
     kind: str  #: 'levitation' | 'guidance'
     body: str
     nominal_gap: float = math.nan  #: m (the gap-margin alarm's reference)
+    current_min: float = -math.inf  #: A, the converter's current range (the magnet part's saturation)
+    current_max: float = math.inf
 
 
 @dataclass(frozen=True)

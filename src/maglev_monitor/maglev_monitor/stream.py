@@ -34,6 +34,7 @@ from numpy.typing import ArrayLike
 
 from .config import MonitorConfig
 from .critical import FloatArray
+from .linearity import MAGNET_KEYS, MagnetLayout
 from .rolling import Monitor, MonitorUpdate
 from .sources import (
     ACCELERATIONS,
@@ -47,6 +48,17 @@ from .sources import (
     read_accelerations,
     read_forces,
 )
+
+
+#: the key of a force message's magnet rows among a step's values
+MAGNETS = "\0magnets"
+
+
+def magnet_layout(layout: Layout) -> MagnetLayout:
+    """The magnet part's view of the layout: each point's kind and converter current range."""
+    points = layout.control_points
+    return MagnetLayout(tuple(p.kind for p in points), np.array([p.current_min for p in points], dtype=float),
+                        np.array([p.current_max for p in points], dtype=float))
 
 
 @dataclass(frozen=True)
@@ -80,9 +92,14 @@ class StreamMonitor:
                  worker_niceness: int = 0) -> None:
         check_vehicle(config, layout)
         self.config, self.layout, self.max_gap_fill = config, layout, max_gap_fill
-        self.monitor = Monitor(config, workers=workers, worker_niceness=worker_niceness)
+        self.monitor = Monitor(config, workers=workers, worker_niceness=worker_niceness,
+                               magnets=magnet_layout(layout))
         self.names = [c.name for c in config.channels]
-        self.topics = tuple(t for t in (ACCELERATIONS, FORCES) if channels_of(config, t))
+        #: with the magnet part each step's row ends with every point's gap, current and force
+        self.magnet_points = len(layout.control_points) if self.monitor.magnets is not None else 0
+        self._point_index = {p.id: k for k, p in enumerate(layout.control_points)}
+        self.topics = tuple(t for t in (ACCELERATIONS, FORCES)
+                            if channels_of(config, t) or (t == FORCES and self.magnet_points))
         self.counters = StreamCounters()
         self._last_on_topic = dict.fromkeys(self.topics, -1)
         self._pending: dict[int, dict[str, dict[str, FloatArray]]] = {}
@@ -102,9 +119,11 @@ class StreamMonitor:
         return self.acceleration_rows(step, [stamp_ns], names, kinds, np.atleast_2d(vertical),
                                       np.atleast_2d(lateral))
 
-    def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike) -> list[StreamUpdate]:
+    def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike, gap: ArrayLike | None = None,
+               current: ArrayLike | None = None) -> list[StreamUpdate]:
         """One magnet-force message; returns the updates it completes."""
-        return self.force_rows(step, [stamp_ns], ids, np.atleast_2d(force))
+        rows = [None if a is None else np.atleast_2d(a) for a in (gap, current)]
+        return self.force_rows(step, [stamp_ns], ids, np.atleast_2d(force), *rows)
 
     def acceleration_rows(self, step: int, stamps_ns: Sequence[int], names: Sequence[str], kinds: Sequence[str],
                           vertical: FloatArray, lateral: FloatArray) -> list[StreamUpdate]:
@@ -116,13 +135,33 @@ class StreamMonitor:
                                  lambda: bind_accelerations(self.config, names, kinds))
         return self._take_rows(ACCELERATIONS, step, stamps_ns, read_accelerations(bindings, vertical, lateral))
 
-    def force_rows(self, step: int, stamps_ns: Sequence[int], ids: Sequence[int],
-                   force: FloatArray) -> list[StreamUpdate]:
-        """``[samples, control points]`` rows of consecutive steps from ``step`` (see :meth:`acceleration_rows`)."""
+    def force_rows(self, step: int, stamps_ns: Sequence[int], ids: Sequence[int], force: FloatArray,
+                   gap: FloatArray | None = None, current: FloatArray | None = None) -> list[StreamUpdate]:
+        """``[samples, control points]`` rows of consecutive steps from ``step`` (see :meth:`acceleration_rows`).
+
+        ``gap`` and ``current`` (same shape; absent in bags from before them) feed the magnet part.
+        """
         if FORCES not in self.topics:
             return []
         bindings = self._binding(FORCES, (tuple(ids),), lambda: bind_forces(self.config, self.layout, ids))
-        return self._take_rows(FORCES, step, stamps_ns, read_forces(bindings, force))
+        channels = read_forces(bindings, force)
+        if self.magnet_points:
+            channels[MAGNETS] = self._magnet_rows(ids, force, gap, current)
+        return self._take_rows(FORCES, step, stamps_ns, channels)
+
+    def _magnet_rows(self, ids: Sequence[int], force: FloatArray, gap: FloatArray | None,
+                     current: FloatArray | None) -> FloatArray:
+        """Per sample: every layout point's gap, current and force (NaN where the message lacks them)."""
+        m, n = self.magnet_points, force.shape[0]
+        rows = np.full((n, 3, m), np.nan)
+        columns = [self._point_index.get(int(i), -1) for i in ids]
+        known = np.array([c >= 0 for c in columns])
+        if known.any():
+            target = np.array([c for c in columns if c >= 0])
+            for part, values in enumerate((gap, current, force)):
+                if values is not None and np.shape(values)[-1] == len(ids):
+                    rows[:, part, target] = np.asarray(values, dtype=float)[:, known]
+        return rows.reshape(n, 3 * m)
 
     # ------------------------------------------------------------ joining
     def _binding(self, topic: str, key: tuple, make) -> list[Binding]:
@@ -160,6 +199,8 @@ class StreamMonitor:
                 continue  # one topic lost it: the gap is filled when the next full step arrives
             values = {k: v for part in parts.values() for k, v in part.items()}
             row = np.array([values[name] for name in self.names], dtype=float)
+            if self.magnet_points:
+                row = np.concatenate([row, values[MAGNETS]])
             updates += self._feed(step, stamp_ns, row)
         return updates
 
@@ -203,7 +244,12 @@ class StreamMonitor:
         updates = []
         while len(self._rows) >= (need := self.monitor.samples_to_next_hop()):
             block = np.stack(self._rows[:need])
-            (update,) = self.monitor.push({name: block[:, i] for i, name in enumerate(self.names)})
+            samples = {name: block[:, i] for i, name in enumerate(self.names)}
+            if self.magnet_points:
+                m, first = self.magnet_points, len(self.names)
+                for part, key in enumerate(MAGNET_KEYS):
+                    samples[key] = block[:, first + part * m:first + (part + 1) * m]
+            (update,) = self.monitor.push(samples)
             updates.append(StreamUpdate(self._row_stamps[need - 1], self._row_steps[need - 1], update))
             del self._rows[:need], self._row_stamps[:need], self._row_steps[:need]
         return updates

@@ -78,6 +78,7 @@ import numpy as np
 import yaml
 
 from .comfort import comfort_band, record_comfort
+from .linearity import MAGNET_KEYS, MagnetLayout
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .gap_margin import GapAlarm, gap_margin_of
 from .methods import method_problem
@@ -248,7 +249,8 @@ def _body_kinds(names: Sequence[str]) -> list[str]:
 def layout_of_run(config: MonitorConfig, result) -> Layout:
     """An in-process run's vehicle layout as the monitor sees it (what the layout message carries)."""
     return Layout(result.scenario.model.name, 1.0 / config.source_rate_hz, tuple(
-        ControlPointInfo(c["id"], c["name"], c["kind"], c["body"], c["nominal_gap"]) for c in result.layout))
+        ControlPointInfo(c["id"], c["name"], c["kind"], c["body"], c["nominal_gap"], c["current_min"],
+                         c["current_max"]) for c in result.layout))
 
 
 def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
@@ -257,6 +259,27 @@ def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
     gaps = result.series["gap"]
     stamps = np.rint(np.arange(gaps.shape[0]) * 1e9 / config.source_rate_hz).astype(np.int64)
     return margin.push(0, stamps, gaps)
+
+
+def magnet_layout_of_run(result) -> MagnetLayout:
+    """What the magnet value needs of an in-process run's layout (the node reads it from the layout message)."""
+    return MagnetLayout(tuple(c["kind"] for c in result.layout),
+                        np.array([c["current_min"] for c in result.layout], dtype=float),
+                        np.array([c["current_max"] for c in result.layout], dtype=float))
+
+
+def magnet_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
+    """The magnet blocks the monitor's ``magnet`` part reads: measured gap and current, the force (as published)."""
+    steps = int(round(result.scenario.settings.duration * config.source_rate_hz))
+    series = result.series
+    return dict(zip(MAGNET_KEYS, (series["gap"][:steps], series["current"][:steps], series["force"][:steps]),
+                    strict=True))
+
+
+def run_monitor(config: MonitorConfig, result) -> list:
+    """The monitor's updates over an in-process run: its channels and, for the magnet part, its magnets."""
+    return Monitor(config, magnets=magnet_layout_of_run(result)).push(
+        {**channel_series(config, result), **magnet_series(config, result)})
 
 
 def channel_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
@@ -313,7 +336,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
         out["wall_s"] = time.perf_counter() - t0
         return out
     out["comfort"] = carbody_comfort(config, result)
-    updates = Monitor(config).push(channel_series(config, result))
+    updates = run_monitor(config, result)
     for u in updates:
         values = {name: (r.value if r.valid else None) for name, r in u.channels.items()}
         values[CDN_SOURCE] = u.cdn.value if u.cdn.valid else None

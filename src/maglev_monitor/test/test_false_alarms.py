@@ -25,7 +25,7 @@ import pytest
 from maglev_monitor.config import load_config
 from maglev_monitor.rolling import Monitor
 
-METHOD = "bandlimit+surrogate+periodic"
+METHOD = "bandlimit+surrogate+periodic"  #: the packaged method's DN part (the magnet part: test_calibration.py)
 #: name -> scenario mapping (maglev_sim.scenario); the monitor configuration is the vehicle's packaged one.
 CASES = {
     "ls20 German low 80 km/h": {"vehicle": "ls20", "speed_kmh": 80.0, "track": [("vertical", 1), ("lateral", 2)]},
@@ -137,7 +137,7 @@ def test_run_in_alarm_is_linear_and_a_nonlinear_response_still_reads() -> None:
     modes mixed with the forced response, which a linear vehicle has too.  The short-wave response
     of ems_pm magnets over 20 m / 5 mm (the sweep's amplitude family) is nonlinear: the twin reads 0.
     """
-    assert load_config("hs77").method == METHOD
+    assert load_config("hs77").method == f"{METHOD}+magnet"  # the DN part of the packaged method
     linear_view = harmonic_cdns(140.0, 0.005, method="bandlimit")
     twin_view = harmonic_cdns(140.0, 0.005, "linearised", "bandlimit")
     assert linear_view[0] > 0.2 and abs(twin_view[0] - linear_view[0]) < 0.02, (linear_view, twin_view)

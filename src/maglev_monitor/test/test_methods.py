@@ -60,7 +60,7 @@ def test_bad_method_and_band_name_file_and_field() -> None:
     base = {"channels": [{"name": "a", "role": "r", "rate_hz": 200.0,
                           "source": {"topic": "body_accelerations", "body": "carbody", "axis": "vertical"}}],
             "cdn": {"components": [{"channel": "a"}]}}
-    assert parse_config(base, "m.yaml").method == "plain"
+    assert parse_config(base, "m.yaml").method == "bandlimit+surrogate+periodic+magnet"  # the calibrated default
     assert parse_config({**base, "method": "bandlimit+surrogate"}, "m.yaml").method == "bandlimit+surrogate"
     with pytest.raises(ConfigError, match=r"m.yaml: method: 'hilbert': unknown part\(s\) hilbert"):
         parse_config({**base, "method": "hilbert"}, "m.yaml")

@@ -102,7 +102,8 @@ def feed(messages: list[tuple[str, tuple]], max_gap_fill: int = 5) -> list:
 
 
 def summary(updates: list) -> list[tuple]:
-    return [(u.stamp_ns, u.step, u.update.cdn.value, tuple(r.value for r in u.update.channels.values()))
+    return [(u.stamp_ns, u.step, u.update.cdn.value, tuple(r.value if r.valid else None
+                                                           for r in u.update.channels.values()))
             for u in updates]
 
 

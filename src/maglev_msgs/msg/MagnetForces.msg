@@ -9,3 +9,5 @@ uint16[] control_point_ids
 float64[] force              # N, attractive force along the gap direction: sample_count rows, row-major
 float64[] gap                # m, air gap as sent to the controllers, same rows (read by the monitor's
                              # gap-margin alarm; empty in bags from before it)
+float64[] current            # A, coil current as sent to the controllers, same rows (read by the monitor's
+                             # magnet part; empty in bags from before it)

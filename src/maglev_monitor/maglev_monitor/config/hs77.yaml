@@ -25,7 +25,17 @@ hop_s: 1.0
 # surrogate_gate against phase-randomised copies of the window (a linear
 # random signal reads as large a DN); periodic spares a periodic window that
 # test (its copies keep its harmonics: README: DN methods).
-method: bandlimit+surrogate+periodic
+method: bandlimit+surrogate+periodic+magnet
+# magnet (the default's window-level part, maglev_monitor.linearity): the window's magnet forces are fitted by
+# a plane in (current, gap) per control point; the residual's share of the force's variation, and the share
+# of samples at a converter current limit, are what the linearised twin lacks. Their value on the DN scale
+# (scale x force share + saturation_scale x samples at a limit) enters the CDN undiluted and raises the
+# magnet_linearity alarm; below gate every channel's DN reads 0 (its modes are linear, whatever their
+# intra-wave modulation). Calibrated on the corpus (ros2 run maglev_monitor calibrate hs77; docs/monitor.md).
+magnets:
+  scale: 2.83            # 2 sqrt(2): a DN reads 2.83 times a signal's share outside its linear part (DN oracle)
+  saturation_scale: 10.0 # 1 % of the samples at a current limit adds 0.1 (WARNING), 2 % 0.2
+  gate: 0.1              # the DNs count only over windows whose magnet value reaches WARNING
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored

@@ -3,7 +3,7 @@
 # A third of each family's cases (seeded shuffle) is held back from every choice of parameters.
 monitor: {config: hs77}
 duration: 16.0
-methods: [bandlimit+surrogate+periodic]
+methods: [bandlimit+surrogate+periodic+magnet, bandlimit+surrogate+periodic]   # the default first
 holdout: 3
 seed: 0
 families:
