@@ -64,6 +64,7 @@ from .truth import ground_truth, run_pair, window_bounds
 PACKAGED = Path(__file__).resolve().parent / "corpora"
 TRACK_KEYS = ("amplitude", "wavelength", "direction", "section", "depth", "length", "at", "level", "seed")
 CASE_KEYS = (*TRACK_KEYS, "kp_factor", "sensors")
+CORPUS_VERSION = 1  #: bump when a change alters a case's rows (the cache key holds it)
 
 
 @dataclass(frozen=True)
@@ -272,7 +273,8 @@ def run_corpus(corpus: Corpus, outdir: Path, workers: int | None = None, schedul
     stream = stream or sys.stderr
     cache = outdir / "cache"
     cache.mkdir(parents=True, exist_ok=True)
-    specs = [{**c, "monitor": corpus.monitor, "methods": list(corpus.methods)} for c in corpus.cases]
+    specs = [{**c, "monitor": corpus.monitor, "methods": list(corpus.methods), "version": CORPUS_VERSION}
+             for c in corpus.cases]
     keys = [case_key(s) for s in specs]
     results: dict[int, dict[str, Any]] = {}
     for j, key in enumerate(keys):

@@ -49,7 +49,6 @@ from .sources import (
     read_forces,
 )
 
-
 #: the key of a force message's magnet rows among a step's values
 MAGNETS = "\0magnets"
 

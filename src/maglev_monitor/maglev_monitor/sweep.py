@@ -78,14 +78,14 @@ import numpy as np
 import yaml
 
 from .comfort import comfort_band, record_comfort
-from .linearity import MAGNET_KEYS, MagnetLayout
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .gap_margin import GapAlarm, gap_margin_of
+from .linearity import MAGNET_KEYS, MagnetLayout
 from .methods import method_problem
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
 
-CACHE_VERSION = 6  # bump when a change alters case results
+CACHE_VERSION = 7  # bump when a change alters case results
 TRACK_KEYS = ("wavelength", "amplitude", "direction", "phase")
 STATISTICS = ("first", "mean", "last")
 MAGNET_LABELS = {"ems": "EMS", "ems_pm": "EMS+PM", "ems_sc": "EMS+SM"}  # SM: superconducting magnet
