@@ -209,6 +209,30 @@ def magnet_rows(result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, fl
     return rows
 
 
+def lead_times(config: MonitorConfig, result: Any) -> dict[str, float | None]:
+    """For a run that lost its vehicle: how long before the loss the magnet alarm and the gap margin
+    first raised WARNING and CRITICAL, as the live monitor raises them (None: never)."""
+    from .magnet_alarm import MagnetAlarm
+    from .sweep import magnet_layout_of_run, magnet_series, run_gap_alarms
+
+    if not result.events:
+        return {}
+    loss = result.events[0].time
+    layout = magnet_layout_of_run(result)
+    blocks = magnet_series(config, result)
+    n = blocks["magnet_gap"].shape[0]
+    stamps = np.rint(np.arange(n) * 1e9 / config.source_rate_hz).astype(np.int64)
+    alarm = MagnetAlarm(layout, [c["name"] for c in result.layout], config.magnets, config.alarm,
+                        1.0 / config.source_rate_hz)
+    raised = {"magnet": alarm.push(0, stamps, *blocks.values()), "gap": run_gap_alarms(config, result)}
+    out: dict[str, float | None] = {"loss_s": loss}
+    for source, alarms in raised.items():
+        for level, name in ((1, "warning"), (2, "critical")):
+            times = [a.stamp_ns * 1e-9 for a in alarms if a.event.level >= level > a.event.previous]
+            out[f"lead_{source}_{name}"] = (loss - min(times)) if times else None
+    return out
+
+
 def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     """One case: the twin pair, the truth and every method's monitor windows (a JSON-able dict)."""
     from .rolling import CDN_SOURCE
@@ -237,6 +261,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     return {"family": spec["family"], "split": spec["split"], "case": spec["case"], "rows": rows,
             "vehicle_events": [str(e) for e in pair.vehicle.events],
             "twin_events": [str(e) for e in pair.twin.events], "twin_stable": pair.twin_stable,
+            "lead": lead_times(config, pair.vehicle),
             "wall_s": time.perf_counter() - t0}
 
 

@@ -126,6 +126,9 @@ class MagnetConfig:
     scale: float = DN_SCALE  #: DN scale of the force share
     saturation_scale: float = SATURATION_SCALE  #: DN scale of the share of samples at a current limit
     gate: float = MAGNET_GATE  #: the channels' DNs count only over windows whose magnet value reaches this
+    alarm_window_s: float = 0.5  #: the alarm source's trailing window (s)
+    alarm_step_s: float = 0.05  #: ... evaluated this often (s of samples)
+    alarm_hold_s: float = 1.0  #: a level is left once the value has stayed below it this long
 
 
 @dataclass(frozen=True)

@@ -17,6 +17,7 @@ from maglev_msgs.msg import ControlPoint
 
 from .comfort import ComfortReport, ComfortStream
 from .gap_margin import GapAlarm, GapMargin
+from .magnet_alarm import MagnetAlarm
 from .sources import ControlPointInfo, Layout, SourceError
 from .stream import StreamMonitor, StreamUpdate
 
@@ -72,6 +73,18 @@ def feed_gaps(margin: GapMargin, message) -> list[GapAlarm]:
         return []
     samples = samples_in(message)
     return margin.push(message.step, sample_stamps_ns(message, samples), rows(message.gap, samples))
+
+
+def feed_magnets(alarm: MagnetAlarm, message) -> list[GapAlarm]:
+    """Hand the gaps, currents and forces of one (batched) ``MagnetForces`` message to the magnet alarm.
+
+    Messages from before the currents were added carry none: nothing is fed.
+    """
+    if not len(getattr(message, "current", ())) or not len(getattr(message, "gap", ())):
+        return []
+    samples = samples_in(message)
+    return alarm.push(message.step, sample_stamps_ns(message, samples), rows(message.gap, samples),
+                      rows(message.current, samples), rows(message.force, samples))
 
 
 def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:

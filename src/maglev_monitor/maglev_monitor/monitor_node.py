@@ -67,12 +67,14 @@ from .comfort import ComfortReport, ComfortStream
 from .config import ConfigError, MonitorConfig, load_config, with_timing
 from .dn import BELOW_FLOOR, INVALID, NOT_SIGNIFICANT, TOO_SHORT, VALID, compile_kernels, describe_result
 from .gap_margin import GapAlarm, GapMargin, gap_margin_of
+from .magnet_alarm import MagnetAlarm, magnet_alarm_of
 from .messages import (
     ACCELERATIONS,
     FORCES,
     feed,
     feed_comfort,
     feed_gaps,
+    feed_magnets,
     layout_of,
 )
 from .methods import method_problem
@@ -120,6 +122,7 @@ class MonitorNode(Node):
             self.config = self._load_config(self.config_name or str(self.get_parameter("vehicle").value))
         self.stream: StreamMonitor | None = None
         self.gap_margin: GapMargin | None = None
+        self.magnet_alarm: MagnetAlarm | None = None
         self.waiting: deque[tuple[str, object]] = deque(maxlen=MAX_QUEUED)
         self.error = ""
         self.started_levels = False
@@ -215,6 +218,8 @@ class MonitorNode(Node):
             self.stream = StreamMonitor(config, layout, int(self.get_parameter("max_gap_fill").value),
                                         self._workers(), self._worker_niceness())
             self.gap_margin = gap_margin_of(layout, config.gap_margin)
+            self.magnet_alarm = (magnet_alarm_of(layout, config.magnets, config.alarm)
+                                 if self.stream.monitor.magnets is not None else None)
         except (StartupError, SourceError) as error:
             self._fatal(str(error))
             return
@@ -290,6 +295,9 @@ class MonitorNode(Node):
         """The gap-margin alarm, sample by sample (a force message without gaps is from an older simulator)."""
         for alarm in feed_gaps(self.gap_margin, message):
             self._announce_gap(alarm)
+        if self.magnet_alarm is not None:
+            for alarm in feed_magnets(self.magnet_alarm, message):
+                self._announce_gap(alarm)
 
     def _announce_gap(self, alarm: GapAlarm) -> None:
         event = alarm.event
@@ -400,14 +408,18 @@ class MonitorNode(Node):
                                      values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])]))
 
     def _with_gap_margin(self, level: bytes, message: str, values: dict[str, object]) -> tuple[bytes, str]:
-        """The gap margin's level and largest excursion join the report; a raised level raises it."""
-        margin = self.gap_margin
-        gap_level = margin.machine.level
-        values.update({"level.gap_margin": gap_level.name, "gap_excursion_max": f"{margin.largest:.3f}"})
-        if gap_level == Level.NORMAL:
-            return level, message
-        text = f"gap margin {gap_level.name} ({margin.machine.last_value:.2f})"
-        return max(level, DIAGNOSTIC_LEVELS[gap_level]), f"{text}; {message}"
+        """The gap margin's and the magnet alarm's levels and largest values join the report; a raised level
+        raises it."""
+        watches = [("gap margin", "gap_margin", "gap_excursion_max", self.gap_margin)]
+        if self.magnet_alarm is not None:
+            watches.append(("magnet linearity", "magnet_linearity", "magnet_linearity_max", self.magnet_alarm))
+        for label, key, largest, watch in watches:
+            watch_level = watch.machine.level
+            values.update({f"level.{key}": watch_level.name, largest: f"{watch.largest:.3f}"})
+            if watch_level != Level.NORMAL:
+                text = f"{label} {watch_level.name} ({watch.machine.last_value:.2f})"
+                level, message = max(level, DIAGNOSTIC_LEVELS[watch_level]), f"{text}; {message}"
+        return level, message
 
     def _health(self, item: StreamUpdate) -> tuple[bytes, str, dict[str, object]]:
         update = item.update

@@ -128,8 +128,6 @@ class Monitor:
         self._magnet_buffers = {} if self.magnets is None else {
             key: [RingBuffer(n) for _ in range(self.magnets.points)] for key in MAGNET_KEYS}
         sources = [c.name for c in self.config.channels] + [CDN_SOURCE]
-        if self.magnets is not None:
-            sources.append(MAGNET_SOURCE)
         self._alarms = {s: AlarmStateMachine(s, self.config.alarm) for s in sources}
         self.samples_seen = 0
         self._passes_in_a_row = dict.fromkeys(self._buffers, 0)
@@ -175,7 +173,7 @@ class Monitor:
             cdn = with_magnet(cdn, magnet)
             dns = {**dns, MAGNET_SOURCE: magnet}
         results: dict[str, DnResult | CdnResult] = {**dns, CDN_SOURCE: cdn}
-        events = []
+        events = []  # the magnet value alarms on its own, faster (maglev_monitor.magnet_alarm)
         for source, machine in self._alarms.items():
             r = results[source]
             event = machine.update(r.value, r.valid, r.reason, now)

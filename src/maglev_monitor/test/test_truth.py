@@ -101,3 +101,66 @@ def test_the_twin_truth_reads_a_linear_transient_linear_and_short_waves_on_hybri
     twin = hs77_pairs[0].twin
     self_pair = type(hs77_pairs[0])(twin, twin)
     assert all(w.nu == 0.0 for w in ground_truth(config, self_pair))
+
+
+def synthetic_magnets(seconds: float, curvature: float, points: int = 4) -> tuple[np.ndarray, ...]:
+    """Gap, current, force of ``points`` magnets at 1 kHz: a 2 Hz sway, force linear plus ``curvature`` x i^2."""
+    t = np.arange(0.0, seconds, 1e-3)[:, None] + np.arange(points)[None, :] * 0.01
+    current = 30.0 + 3.0 * np.sin(2.0 * np.pi * 2.0 * t)
+    gap = 0.01 + 1e-4 * np.sin(2.0 * np.pi * 2.0 * t + 0.5)
+    force = 2e4 + 500.0 * (current - 30.0) - 4e6 * (gap - 0.01) + curvature * (current - 30.0) ** 2
+    return gap, current, force
+
+
+def magnet_layout(points: int = 4):
+    from maglev_monitor.linearity import MagnetLayout
+
+    return MagnetLayout(("levitation",) * points, np.zeros(points), np.full(points, 60.0))
+
+
+def test_the_magnet_alarm_rises_with_the_curvature_and_falls_with_a_hold() -> None:
+    from maglev_monitor.alarm import AlarmThresholds, Level
+    from maglev_monitor.linearity import MagnetConfig
+    from maglev_monitor.magnet_alarm import MagnetAlarm
+
+    config = MagnetConfig(alarm_window_s=0.5, alarm_step_s=0.05, alarm_hold_s=0.5)
+    alarm = MagnetAlarm(magnet_layout(), ["a", "b", "c", "d"], config, AlarmThresholds(), 1e-3)
+    quiet, bent = synthetic_magnets(2.0, 0.0), synthetic_magnets(2.0, 40.0)
+    stamps = np.arange(6000) * 1_000_000
+    assert alarm.push(0, stamps, *quiet) == [] and alarm.machine.level == Level.NORMAL
+    raised = alarm.push(2000, stamps[2000:], *bent)
+    # 40 (i - 30)^2 against the 500 A^-1 slope: a share of 40 * 4.5 / sqrt(2 * 500^2 * 4.5) = 0.17 -> DN scale 0.48
+    # the window fills with the bent law: WARNING first, then CRITICAL, both within the window's length
+    assert [a.event.level for a in raised] == [Level.WARNING, Level.CRITICAL]
+    assert "magnet linearity" in raised[0].event.text and raised[-1].stamp_ns < 2_500_000_000
+    assert alarm.push(2000, stamps[2000:], *bent) == []  # a re-sent batch is skipped
+    fallen = alarm.push(4000, stamps[4000:], *quiet)
+    assert [a.event.level for a in fallen] == [Level.WARNING, Level.NORMAL]
+    assert fallen[-1].stamp_ns >= 4_000_000_000 + 1e9 * (config.alarm_window_s + config.alarm_hold_s) - 1e8
+
+
+def test_the_magnet_part_gates_the_dns_and_raises_the_cdn_undiluted() -> None:
+    import dataclasses
+
+    from maglev_monitor.dn import NOT_SIGNIFICANT
+    from maglev_monitor.rolling import Monitor
+
+    config = dataclasses.replace(load_config("hs77"), window_s=2.0, hop_s=1.0)
+    t = np.arange(0.0, 2.0, 1e-3)
+    # every channel a strongly modulated wave (DN about 0.28), yet linear magnets: the DNs read 0
+    wave = np.cos(2.0 * np.pi * 5.0 * t + 0.2 * np.sin(4.0 * np.pi * 5.0 * t))
+    channels = {c.name: wave for c in config.channels}
+    for curvature, expect_gated in ((0.0, True), (40.0, False)):
+        gap, current, force = synthetic_magnets(2.0, curvature)
+        monitor = Monitor(config, magnets=magnet_layout())
+        (update,) = monitor.push({**channels, "magnet_gap": gap, "magnet_current": current, "magnet_force": force})
+        magnet = update.channels["magnet_linearity"]
+        if expect_gated:
+            assert magnet.value < 1e-6 and update.cdn.value < 1e-6
+            assert all(r.status == NOT_SIGNIFICANT for n, r in update.channels.items() if n != "magnet_linearity")
+        else:
+            assert magnet.value > 0.4 and update.cdn.value >= magnet.value
+            assert "magnet_linearity" in update.cdn.used
+    # no magnet layout: the monitor of channels alone is not gated
+    ungated = Monitor(config).push(channels)[0]
+    assert "magnet_linearity" not in ungated.channels and ungated.cdn.value > 0.1
