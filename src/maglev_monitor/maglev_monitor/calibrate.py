@@ -58,13 +58,13 @@ import numpy as np
 from maglev_common.validation import ConfigError, load_yaml_file
 
 from .config import MonitorConfig
-from .linearity import magnet_linearity
+from .linearity import MAGNET_KEYS, magnet_linearity
 from .truth import ground_truth, run_pair, window_bounds
 
 PACKAGED = Path(__file__).resolve().parent / "corpora"
 TRACK_KEYS = ("amplitude", "wavelength", "direction", "section", "depth", "length", "at", "level", "seed")
 CASE_KEYS = (*TRACK_KEYS, "kp_factor", "sensors")
-CORPUS_VERSION = 1  #: bump when a change alters a case's rows (the cache key holds it)
+CORPUS_VERSION = 2  #: bump when a change alters a case's rows (the cache key holds it)
 
 
 @dataclass(frozen=True)
@@ -186,24 +186,18 @@ def case_key(spec: dict[str, Any]) -> str:
     return hashlib.sha256(json.dumps(spec, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
-def _kinds_of(layout: list[dict[str, Any]]) -> dict[str, np.ndarray]:
-    kinds: dict[str, list[int]] = {}
-    for k, c in enumerate(layout):
-        kinds.setdefault(c["kind"], []).append(k)
-    return {kind: np.array(ix) for kind, ix in kinds.items()}
+def magnet_rows(config: MonitorConfig, result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, float]]:
+    """Per window: each kind's force share and saturation from what the monitor receives."""
+    from .sweep import magnet_layout_of_run, magnet_series
 
-
-def magnet_rows(result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, float]]:
-    """Per window: each kind's force share and saturation (current limits) from what the monitor receives."""
-    series, layout = result.series, result.layout
-    limits = {key: np.array([c[key] for c in layout]) for key in ("current_min", "current_max", "voltage_limit")}
+    layout, blocks = magnet_layout_of_run(result), magnet_series(config, result)
+    gap, current, force, voltage = (blocks[k] for k in MAGNET_KEYS)
     rows = []
     for lo, hi in bounds:
         row: dict[str, float] = {}
-        for kind, ix in _kinds_of(layout).items():
-            m = magnet_linearity(series["gap"][lo:hi, ix], series["current"][lo:hi, ix], series["force"][lo:hi, ix],
-                                 None, limits["current_min"][ix],
-                                 limits["current_max"][ix], limits["voltage_limit"][ix])
+        for kind, ix in layout.columns().items():
+            m = magnet_linearity(gap[lo:hi, ix], current[lo:hi, ix], force[lo:hi, ix], voltage[lo:hi, ix],
+                                 layout.current_min[ix], layout.current_max[ix], layout.voltage_limit[ix])
             row[f"{kind}_share"], row[f"{kind}_saturation"] = m.share, m.saturation
         rows.append(row)
     return rows
@@ -245,7 +239,7 @@ def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     measured = channel_series(config, pair.vehicle)
     n = next(iter(measured.values())).size
     bounds = window_bounds(n, config.window_samples, config.hop_samples)
-    magnets = magnet_rows(pair.vehicle, bounds)
+    magnets = magnet_rows(config, pair.vehicle, bounds)
     loss = pair.vehicle.events[0].time if pair.vehicle.events else None
     rows = [{"end": t.end, "nu": t.nu, "twin_out_of_range": t.twin_out_of_range, "twin_lost": t.twin_lost,
              "label": t.label(), "gap_excursion": t.gap_excursion, "time_to_loss": (loss - t.end) if loss else None,

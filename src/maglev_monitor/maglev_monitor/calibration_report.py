@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from .linearity import DN_SCALE, SATURATION_SCALE
+from .linearity import DN_SCALE, SATURATION_CAP, SATURATION_SCALE
 
 WARNING, CRITICAL = 0.1, 0.2
 LINEAR_BELOW, NONLINEAR_FROM, STRONG_FROM = 0.01, 0.10, 0.20
@@ -129,7 +129,8 @@ def magnet_value(row: dict[str, Any], scale: float = DN_SCALE, saturation_scale:
     for kind in ("levitation", "guidance"):
         share, saturation = _num(row.get(f"{kind}_share")), _num(row.get(f"{kind}_saturation"))
         if math.isfinite(share):
-            values.append(scale * share + saturation_scale * (saturation if math.isfinite(saturation) else 0.0))
+            clipped = saturation_scale * (saturation if math.isfinite(saturation) else 0.0)
+            values.append(scale * share + min(clipped, SATURATION_CAP))
     return max(values, default=math.nan)
 
 

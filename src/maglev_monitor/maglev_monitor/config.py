@@ -227,6 +227,7 @@ def _gap_margin(node: _Node) -> GapMarginConfig:
 def _magnets(node: _Node) -> MagnetConfig:
     return MagnetConfig(scale=node.number("scale", MagnetConfig.scale, positive=True),
                         saturation_scale=node.number("saturation_scale", MagnetConfig.saturation_scale, minimum=0),
+                        saturation_cap=node.number("saturation_cap", MagnetConfig.saturation_cap, minimum=0),
                         gate=node.number("gate", MagnetConfig.gate, minimum=0),
                         alarm_window_s=node.number("alarm_window_s", MagnetConfig.alarm_window_s, positive=True),
                         alarm_step_s=node.number("alarm_step_s", MagnetConfig.alarm_step_s, positive=True),

@@ -44,6 +44,9 @@ QUIET = 1e-7
 DN_SCALE = 2.0 * math.sqrt(2.0)
 #: DN-scale factor of the saturation share: 1 % of the samples clipped reads 0.1 (WARNING), 2 % CRITICAL
 SATURATION_SCALE = 10.0
+#: the most the saturation term adds: a clipped window reads CRITICAL, but how often it clips is no degree
+#: of nonlinearity (chosen on the corpus' training part)
+SATURATION_CAP = 0.25
 #: the CDN's DNs count only over windows whose magnet value reaches this (the magnets leave a linear law)
 MAGNET_GATE = 0.1
 
@@ -115,8 +118,9 @@ def magnet_linearity(gap: np.ndarray, current: np.ndarray, force: np.ndarray, vo
 
 #: the alarm source and channel name of the magnet value
 MAGNET_SOURCE = "magnet_linearity"
-#: the sample keys of the magnet blocks a monitor is pushed (each samples x control points)
-MAGNET_KEYS = ("magnet_gap", "magnet_current", "magnet_force")
+#: the sample keys of the magnet blocks a monitor is pushed (each samples x control points); the voltage is
+#: the one applied over the period that ended at the sample
+MAGNET_KEYS = ("magnet_gap", "magnet_current", "magnet_force", "magnet_voltage")
 
 
 @dataclass(frozen=True)
@@ -124,7 +128,8 @@ class MagnetConfig:
     """How the magnet value is formed and used (the ``magnets`` block of a monitor configuration)."""
 
     scale: float = DN_SCALE  #: DN scale of the force share
-    saturation_scale: float = SATURATION_SCALE  #: DN scale of the share of samples at a current limit
+    saturation_scale: float = SATURATION_SCALE  #: DN scale of the share of samples at a converter limit
+    saturation_cap: float = SATURATION_CAP  #: the most the saturation adds
     gate: float = MAGNET_GATE  #: the channels' DNs count only over windows whose magnet value reaches this
     alarm_window_s: float = 0.5  #: the alarm source's trailing window (s)
     alarm_step_s: float = 0.05  #: ... evaluated this often (s of samples)
@@ -133,11 +138,12 @@ class MagnetConfig:
 
 @dataclass(frozen=True)
 class MagnetLayout:
-    """What the magnet value needs of the layout: each point's kind and converter current range."""
+    """What the magnet value needs of the layout: each point's kind and converter limits."""
 
     kinds: tuple[str, ...]
     current_min: np.ndarray
     current_max: np.ndarray
+    voltage_limit: np.ndarray
 
     @property
     def points(self) -> int:
@@ -152,23 +158,26 @@ class MagnetLayout:
 
 
 def magnet_value(layout: MagnetLayout, config: MagnetConfig, gap: np.ndarray, current: np.ndarray,
-                 force: np.ndarray) -> tuple[float, str]:
-    """(value on the DN scale, explanation) over a window of every point's gap, current and force.
+                 force: np.ndarray, voltage: np.ndarray | None = None) -> tuple[float, str]:
+    """(value on the DN scale, explanation) over a window of every point's gap, current, force and voltage.
 
     Per kind: ``scale`` times the force share plus ``saturation_scale`` times
-    the share of samples at a current limit (both nonlinearities the twin
-    lacks); the value is the largest over the kinds (NaN when every kind is
-    quiet or a sample is missing).
+    the share of samples at a converter limit, at most ``saturation_cap``
+    (both nonlinearities the twin lacks); the value is the largest over the
+    kinds (NaN when every kind is quiet or a sample is missing).  Without
+    voltages (NaN: older bags) only the current limits count.
     """
     if not (np.all(np.isfinite(gap)) and np.all(np.isfinite(current)) and np.all(np.isfinite(force))):
         return math.nan, "magnet data missing in the window"
+    if voltage is not None and not np.all(np.isfinite(voltage)):
+        voltage = None
     best, parts = math.nan, []
     for kind, ix in layout.columns().items():
-        m = magnet_linearity(gap[:, ix], current[:, ix], force[:, ix], None, layout.current_min[ix],
-                             layout.current_max[ix], np.full(ix.size, np.inf))
+        m = magnet_linearity(gap[:, ix], current[:, ix], force[:, ix], None if voltage is None else voltage[:, ix],
+                             layout.current_min[ix], layout.current_max[ix], layout.voltage_limit[ix])
         if not m.valid:
             continue
-        value = config.scale * m.share + config.saturation_scale * m.saturation
-        parts.append(f"{kind}: force share {m.share:.2%}, at a current limit {m.saturation:.1%}")
+        value = config.scale * m.share + min(config.saturation_scale * m.saturation, config.saturation_cap)
+        parts.append(f"{kind}: force share {m.share:.2%}, at a converter limit {m.saturation:.1%}")
         best = value if not math.isfinite(best) else max(best, value)
     return best, "; ".join(parts) or "magnets quiet"

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from .alarm import AlarmStateMachine, AlarmThresholds, Level
 from .gap_margin import GapAlarm
-from .linearity import MAGNET_SOURCE, MagnetConfig, MagnetLayout, magnet_value
+from .linearity import MAGNET_KEYS, MAGNET_SOURCE, MagnetConfig, MagnetLayout, magnet_value
 
 MEANING = {Level.NORMAL: "magnets within a linear law",
            Level.WARNING: "magnets outside their linear range: high attention required",
@@ -41,7 +41,7 @@ class MagnetAlarm:
         self.window = max(3, round(config.alarm_window_s / sample_period))
         self.every = max(1, round(config.alarm_step_s / sample_period))
         self.held = deque(maxlen=max(1, round(config.alarm_hold_s / config.alarm_step_s)))
-        self.rows = np.full((3, self.window, layout.points), np.nan)  # circular: the fit ignores sample order
+        self.rows = np.full((len(MAGNET_KEYS), self.window, layout.points), np.nan)  # circular: order is immaterial
         self.machine = AlarmStateMachine(MAGNET_SOURCE, thresholds)
         self.seen = 0  #: samples taken
         self.last_step = -1
@@ -49,15 +49,18 @@ class MagnetAlarm:
         self.last_reason = ""
 
     def push(self, first_step: int, stamps_ns: Sequence[int], gap: ArrayLike, current: ArrayLike,
-             force: ArrayLike) -> list[GapAlarm]:
-        """Consecutive samples from ``first_step`` (``[samples, points]`` each); returns the level changes."""
+             force: ArrayLike, voltage: ArrayLike | None = None) -> list[GapAlarm]:
+        """Consecutive samples from ``first_step`` (``[samples, points]`` each; no voltage: older data, only the
+        current limits count); returns the level changes."""
         start = max(0, self.last_step + 1 - first_step)
         blocks = [np.atleast_2d(np.asarray(a, dtype=float))[start:] for a in (gap, current, force)]
+        blocks.append(np.full_like(blocks[0], np.nan) if voltage is None
+                      else np.atleast_2d(np.asarray(voltage, dtype=float))[start:])
         alarms = []
         for k in range(blocks[0].shape[0]):
             slot = self.seen % self.window
-            for part in range(3):
-                self.rows[part, slot] = blocks[part][k]
+            for part, block in enumerate(blocks):
+                self.rows[part, slot] = block[k]
             self.seen += 1
             step = first_step + start + k
             self.last_step = step

@@ -33,7 +33,7 @@ def stamp_ns(header) -> int:
 def layout_of(message) -> Layout:
     """What the monitor needs of a ``VehicleLayout`` message."""
     points = tuple(ControlPointInfo(p.id, p.name, KIND_NAMES.get(p.kind, str(p.kind)), p.body, p.nominal_gap,
-                                    p.current_min, p.current_max)
+                                    p.current_min, p.current_max, p.voltage_limit)
                    for p in message.control_points)
     return Layout(message.vehicle, message.control_period, points)
 
@@ -83,8 +83,10 @@ def feed_magnets(alarm: MagnetAlarm, message) -> list[GapAlarm]:
     if not len(getattr(message, "current", ())) or not len(getattr(message, "gap", ())):
         return []
     samples = samples_in(message)
+    voltage = getattr(message, "voltage", ())
     return alarm.push(message.step, sample_stamps_ns(message, samples), rows(message.gap, samples),
-                      rows(message.current, samples), rows(message.force, samples))
+                      rows(message.current, samples), rows(message.force, samples),
+                      rows(voltage, samples) if len(voltage) else None)
 
 
 def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
@@ -100,7 +102,8 @@ def feed(stream: StreamMonitor, kind: str, message) -> list[StreamUpdate]:
                                         rows(message.vertical, samples), rows(message.lateral, samples))
     if kind == FORCES:
         extra = [rows(field, samples) if len(field) else None
-                 for field in (getattr(message, "gap", ()), getattr(message, "current", ()))]
+                 for field in (getattr(message, "gap", ()), getattr(message, "current", ()),
+                               getattr(message, "voltage", ()))]
         return stream.force_rows(message.step, stamps, message.control_point_ids, rows(message.force, samples),
                                  *extra)
     raise ValueError(f"unknown message kind {kind!r}")

@@ -196,8 +196,8 @@ class Monitor:
         channels alone: its DNs are not gated), invalid while the window lacks magnet data."""
         if self.magnets is None:
             return None
-        gap, current, force = (np.column_stack([b.values() for b in self._magnet_buffers[k]]) for k in MAGNET_KEYS)
-        value, reason = magnet_value(self.magnets, self.config.magnets, gap, current, force)
+        blocks = (np.column_stack([b.values() for b in self._magnet_buffers[k]]) for k in MAGNET_KEYS)
+        value, reason = magnet_value(self.magnets, self.config.magnets, *blocks)
         if not np.isfinite(value):
             return DnResult.invalid(reason)
         return DnResult(value, True, reason, raw=value)

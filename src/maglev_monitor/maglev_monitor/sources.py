@@ -44,6 +44,7 @@ class ControlPointInfo:
     nominal_gap: float = math.nan  #: m (the gap-margin alarm's reference)
     current_min: float = -math.inf  #: A, the converter's current range (the magnet part's saturation)
     current_max: float = math.inf
+    voltage_limit: float = math.inf  #: V, symmetric
 
 
 @dataclass(frozen=True)

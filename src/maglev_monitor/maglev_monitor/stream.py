@@ -56,8 +56,8 @@ MAGNETS = "\0magnets"
 def magnet_layout(layout: Layout) -> MagnetLayout:
     """The magnet part's view of the layout: each point's kind and converter current range."""
     points = layout.control_points
-    return MagnetLayout(tuple(p.kind for p in points), np.array([p.current_min for p in points], dtype=float),
-                        np.array([p.current_max for p in points], dtype=float))
+    return MagnetLayout(tuple(p.kind for p in points), *(np.array([getattr(p, key) for p in points], dtype=float)
+                                                         for key in ("current_min", "current_max", "voltage_limit")))
 
 
 @dataclass(frozen=True)
@@ -119,9 +119,9 @@ class StreamMonitor:
                                       np.atleast_2d(lateral))
 
     def forces(self, step: int, stamp_ns: int, ids: Sequence[int], force: ArrayLike, gap: ArrayLike | None = None,
-               current: ArrayLike | None = None) -> list[StreamUpdate]:
+               current: ArrayLike | None = None, voltage: ArrayLike | None = None) -> list[StreamUpdate]:
         """One magnet-force message; returns the updates it completes."""
-        rows = [None if a is None else np.atleast_2d(a) for a in (gap, current)]
+        rows = [None if a is None else np.atleast_2d(a) for a in (gap, current, voltage)]
         return self.force_rows(step, [stamp_ns], ids, np.atleast_2d(force), *rows)
 
     def acceleration_rows(self, step: int, stamps_ns: Sequence[int], names: Sequence[str], kinds: Sequence[str],
@@ -135,32 +135,32 @@ class StreamMonitor:
         return self._take_rows(ACCELERATIONS, step, stamps_ns, read_accelerations(bindings, vertical, lateral))
 
     def force_rows(self, step: int, stamps_ns: Sequence[int], ids: Sequence[int], force: FloatArray,
-                   gap: FloatArray | None = None, current: FloatArray | None = None) -> list[StreamUpdate]:
+                   gap: FloatArray | None = None, current: FloatArray | None = None,
+                   voltage: FloatArray | None = None) -> list[StreamUpdate]:
         """``[samples, control points]`` rows of consecutive steps from ``step`` (see :meth:`acceleration_rows`).
 
-        ``gap`` and ``current`` (same shape; absent in bags from before them) feed the magnet part.
+        ``gap``, ``current`` and ``voltage`` (same shape; absent in bags from before them) feed the magnet part.
         """
         if FORCES not in self.topics:
             return []
         bindings = self._binding(FORCES, (tuple(ids),), lambda: bind_forces(self.config, self.layout, ids))
         channels = read_forces(bindings, force)
         if self.magnet_points:
-            channels[MAGNETS] = self._magnet_rows(ids, force, gap, current)
+            channels[MAGNETS] = self._magnet_rows(ids, gap, current, force, voltage)
         return self._take_rows(FORCES, step, stamps_ns, channels)
 
-    def _magnet_rows(self, ids: Sequence[int], force: FloatArray, gap: FloatArray | None,
-                     current: FloatArray | None) -> FloatArray:
-        """Per sample: every layout point's gap, current and force (NaN where the message lacks them)."""
-        m, n = self.magnet_points, force.shape[0]
-        rows = np.full((n, 3, m), np.nan)
+    def _magnet_rows(self, ids: Sequence[int], *parts: FloatArray | None) -> FloatArray:
+        """Per sample: every layout point's gap, current, force and voltage (NaN where the message lacks them)."""
+        m, n = self.magnet_points, parts[2].shape[0]
+        rows = np.full((n, len(MAGNET_KEYS), m), np.nan)
         columns = [self._point_index.get(int(i), -1) for i in ids]
         known = np.array([c >= 0 for c in columns])
         if known.any():
             target = np.array([c for c in columns if c >= 0])
-            for part, values in enumerate((gap, current, force)):
+            for part, values in enumerate(parts):
                 if values is not None and np.shape(values)[-1] == len(ids):
                     rows[:, part, target] = np.asarray(values, dtype=float)[:, known]
-        return rows.reshape(n, 3 * m)
+        return rows.reshape(n, len(MAGNET_KEYS) * m)
 
     # ------------------------------------------------------------ joining
     def _binding(self, topic: str, key: tuple, make) -> list[Binding]:

@@ -263,17 +263,20 @@ def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
 
 def magnet_layout_of_run(result) -> MagnetLayout:
     """What the magnet value needs of an in-process run's layout (the node reads it from the layout message)."""
-    return MagnetLayout(tuple(c["kind"] for c in result.layout),
-                        np.array([c["current_min"] for c in result.layout], dtype=float),
-                        np.array([c["current_max"] for c in result.layout], dtype=float))
+    return MagnetLayout(tuple(c["kind"] for c in result.layout), *(
+        np.array([c[key] for c in result.layout], dtype=float) for key in ("current_min", "current_max",
+                                                                          "voltage_limit")))
 
 
 def magnet_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
-    """The magnet blocks the monitor's ``magnet`` part reads: measured gap and current, the force (as published)."""
+    """The magnet blocks the monitor's ``magnet`` part reads, as the simulator node publishes them: measured gap
+    and current, the force, and the voltage applied over the period that ended at each sample."""
     steps = int(round(result.scenario.settings.duration * config.source_rate_hz))
     series = result.series
-    return dict(zip(MAGNET_KEYS, (series["gap"][:steps], series["current"][:steps], series["force"][:steps]),
-                    strict=True))
+    nominal = np.array([[c["resistance"] * c["nominal_current"] for c in result.layout]])
+    applied = np.concatenate([nominal, series["voltage"][:-1]])  # row k: the command of step k - 1
+    return dict(zip(MAGNET_KEYS, (series["gap"][:steps], series["current"][:steps], series["force"][:steps],
+                                  applied[:steps]), strict=True))
 
 
 def run_monitor(config: MonitorConfig, result) -> list:

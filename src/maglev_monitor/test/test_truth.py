@@ -115,7 +115,7 @@ def synthetic_magnets(seconds: float, curvature: float, points: int = 4) -> tupl
 def magnet_layout(points: int = 4):
     from maglev_monitor.linearity import MagnetLayout
 
-    return MagnetLayout(("levitation",) * points, np.zeros(points), np.full(points, 60.0))
+    return MagnetLayout(("levitation",) * points, np.zeros(points), np.full(points, 60.0), np.full(points, 300.0))
 
 
 def test_the_magnet_alarm_rises_with_the_curvature_and_falls_with_a_hold() -> None:

@@ -11,3 +11,5 @@ float64[] gap                # m, air gap as sent to the controllers, same rows 
                              # gap-margin alarm; empty in bags from before it)
 float64[] current            # A, coil current as sent to the controllers, same rows (read by the monitor's
                              # magnet part; empty in bags from before it)
+float64[] voltage            # V, coil voltage applied over the control period that ended at this sample (the
+                             # nominal voltage at the first step; read by the magnet part; empty in older bags)

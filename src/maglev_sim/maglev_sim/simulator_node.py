@@ -258,7 +258,8 @@ class SimulatorNode(Node):
         self.ids = np.arange(self.sim.n_cp, dtype=np.uint16)
         self.vibration = SampleBatcher(self._positive_int("vibration_batch"),
                                        (len(self.body_names), len(self.body_names), self.sim.n_cp, self.sim.n_cp,
-                                        self.sim.n_cp))
+                                        self.sim.n_cp, self.sim.n_cp))
+        self.applied_voltage = self.sim.nominal_voltage.copy()  # over the period that ended at the current frame
         self.clock_steps = self._clock_steps()
         self.frame_bytes = b""
         self.frame_writer = None  # CDR templates, made from the first frame and the first full batch
@@ -306,7 +307,7 @@ class SimulatorNode(Node):
         # While the controllers work: the hot standby's answer to the same frame, and the vibration.
         self.standby_voltage = self.standby.update(frame.gap, frame.gap_rate, frame.accel, frame.current)
         batch = self.vibration.add(frame.step, frame.time, frame.body_accel_z, frame.body_accel_y, frame.force,
-                                   frame.gap, frame.current)
+                                   frame.gap, frame.current, self.applied_voltage)
         if frame.step == 0:  # frame 0 alone: a monitor or recorder sees the run start before any answer
             batch = self.vibration.flush()
         if batch is not None:
@@ -336,11 +337,12 @@ class SimulatorNode(Node):
         return self.load_writer.encode(numbers)
 
     def _publish_vibration(self, batch: Batch) -> None:
-        vertical, lateral, force, gap, current = batch.series
+        vertical, lateral, force, gap, current, voltage = batch.series
         numbers = {**stamp_fields(round(batch.first_time * 1e9)), "step": batch.first_step,
                    "sample_count": batch.count}
         bodies = {**numbers, "vertical": vertical.ravel(), "lateral": lateral.ravel()}
-        forces = {**numbers, "force": force.ravel(), "gap": gap.ravel(), "current": current.ravel()}
+        forces = {**numbers, "force": force.ravel(), "gap": gap.ravel(), "current": current.ravel(),
+                  "voltage": voltage.ravel()}
         constant = {"header.frame_id": self.scenario.model.name, "sample_period": self.sim.control_period}
         body_layout = {**constant, "body_names": self.body_names, "body_kinds": self.body_kinds}
         force_layout = {**constant, "control_point_ids": self.ids}
@@ -439,6 +441,7 @@ class SimulatorNode(Node):
         """Integrate one control period with the answered (or standby) voltages; False once the run ended."""
         frame = self.frame
         voltages = np.where(self.faulted, self.standby_voltage, self.book.voltage)
+        self.applied_voltage = voltages
         if self.recording:
             self.history.append((frame, voltages.copy()))
         events = self.sim.advance(voltages, self.guideway_answer) if self.guideway_node else self.sim.advance(voltages)

@@ -30,14 +30,19 @@ hop_s: 1.0
 method: bandlimit+surrogate+periodic+magnet
 # magnet (the default's window-level part, maglev_monitor.linearity): the window's magnet forces are fitted by
 # a plane in (current, gap) per control point; the residual's share of the force's variation, and the share
-# of samples at a converter current limit, are what the linearised twin lacks. Their value on the DN scale
-# (scale x force share + saturation_scale x samples at a limit) enters the CDN undiluted and raises the
-# magnet_linearity alarm; below gate every channel's DN reads 0 (its modes are linear, whatever their
-# intra-wave modulation). Calibrated on the corpus (ros2 run maglev_monitor calibrate hs77; docs/monitor.md).
+# of samples at a converter limit (current range, voltage), are what the linearised twin lacks. Their value
+# on the DN scale (scale x force share + saturation_scale x samples at a limit, the latter at most
+# saturation_cap) enters the CDN undiluted; below gate every channel's DN reads 0 (its modes are linear,
+# whatever their intra-wave modulation). The same value over the last alarm_window_s, every alarm_step_s,
+# is the magnet_linearity alarm. Calibrated on the corpus (ros2 run maglev_monitor calibrate hs77).
 magnets:
   scale: 2.83            # 2 sqrt(2): a DN reads 2.83 times a signal's share outside its linear part (DN oracle)
-  saturation_scale: 10.0 # 1 % of the samples at a current limit adds 0.1 (WARNING), 2 % 0.2
+  saturation_scale: 10.0 # 1 % of the samples at a converter limit adds 0.1 (WARNING), 2 % 0.2
+  saturation_cap: 0.25   # a clipped window reads CRITICAL; how often it clips is no degree of nonlinearity
   gate: 0.1              # the DNs count only over windows whose magnet value reaches WARNING
+  alarm_window_s: 0.5    # the alarm's trailing window, evaluated every alarm_step_s ...
+  alarm_step_s: 0.05
+  alarm_hold_s: 1.0      # ... and left once its value has stayed below a level this long
 
 dn:
   energy_share_min: 0.01   # IMFs with < 1 % of the energy are ignored
