@@ -16,14 +16,27 @@ deviation ``noise`` (accelerometers: ``noise_density * sqrt(bandwidth)``,
 ``bandwidth`` defaulting to the Nyquist band of the control rate), and
 ``quantise`` rounds to a multiple of ``resolution`` (0: none).
 
-Defaults of a listed kind (a parameter left out takes them) follow real
-sensor classes: gap sensors of EMS levitation (eddy-current / inductive) read
-with white noise of tens of micrometres and a resolution of a few; MEMS
-accelerometers have noise densities of 25-300 ug/sqrt(Hz) (the design value
-100) and a zero-g offset left after calibration of a few mg; Hall-effect
-closed-loop current transducers read with noise of about 0.5 % of their range
-(here each point's converter range ``current_max - current_min``) through a
-12-bit converter.
+Defaults of a listed kind (a parameter left out takes them) each name the
+sensor class they come from (``SENSOR_CLASSES``):
+
+* ``gap``: an eddy-current / inductive gap sensor of EMS levitation, 20 um
+  white noise at the control rate and a 2 um resolution (the electronics'
+  12-bit converter over a 0-8 mm span of a few-um class);
+* ``gap_rate``: the gap electronics' rate channel, a filtered derivative of
+  the gap signal of about 100 Hz: 3 mm/s of noise;
+* ``accel`` (at each control point): an industrial MEMS accelerometer of the
+  +-2 g class, 100 ug/sqrt(Hz) over the Nyquist band of the control rate, a
+  16-bit converter over +-2 g, a zero-g offset of 2 mg left after calibration;
+* ``current``: a closed-loop Hall-effect current transducer, 0.5 % of its
+  range of noise, read through a 12-bit converter over the point's converter
+  range ``current_max - current_min``;
+* ``body_accel`` (the bodies' accelerometers the monitor reads): a
+  servo (force-balance) accelerometer of the ride-quality class used on
+  railway car bodies, 5 ug/sqrt(Hz) over a 100 Hz band (ride comfort is
+  weighted up to 80 Hz), a 24-bit converter over +-2 g and a 0.5 mg offset.
+  A MEMS part of the control points' class would read 0.022 m/s^2 RMS, more
+  than the carbody's own lateral vibration on a vertical track; this one
+  reads 0.0005 m/s^2.
 
 Reproducibility: each sensor has its own random stream, seeded from the
 block's ``seed``, the kind and the sensor's index (``numpy.random.SeedSequence``
@@ -59,8 +72,17 @@ DEFAULTS: dict[str, dict[str, float | None]] = {
     "accel": {"noise_density": 100.0e-6 * G, "bandwidth": None, "resolution": 4.0 * G / 65536,
               "bias": 0.0, "bias_std": 2.0e-3 * G},
     "current": {"noise": None, "resolution": None, "bias": 0.0, "bias_std": 0.0},
-    "body_accel": {"noise_density": 100.0e-6 * G, "bandwidth": None, "resolution": 4.0 * G / 65536,
-                   "bias": 0.0, "bias_std": 2.0e-3 * G},
+    "body_accel": {"noise_density": 5.0e-6 * G, "bandwidth": 100.0, "resolution": 4.0 * G / 2 ** 24,
+                   "bias": 0.0, "bias_std": 0.5e-3 * G},
+}
+#: the real sensor class each kind's defaults come from (see the module text)
+SENSOR_CLASSES: dict[str, str] = {
+    "gap": "eddy-current / inductive EMS gap sensor (20 um noise, 2 um resolution)",
+    "gap_rate": "the gap electronics' rate channel (about 100 Hz filtered derivative, 3 mm/s noise)",
+    "accel": "industrial MEMS accelerometer, +-2 g, 100 ug/sqrt(Hz), 16 bit, 2 mg offset",
+    "current": "closed-loop Hall-effect current transducer, 0.5 % of range noise, 12-bit converter",
+    "body_accel": "servo (force-balance) ride-quality accelerometer, +-2 g, 5 ug/sqrt(Hz) over 100 Hz, 24 bit, "
+                  "0.5 mg offset",
 }
 CURRENT_NOISE_OF_RANGE = 0.005  # Hall transducer noise, share of the range
 CURRENT_RESOLUTION_OF_RANGE = 1.0 / 4096  # 12-bit converter over the range

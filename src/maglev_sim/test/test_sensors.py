@@ -14,7 +14,7 @@ from simtools import scenario_from
 from maglev_common.validation import ConfigError, Fields
 from maglev_sim.runner import MEASURED, run, write_results
 from maglev_sim.scenario import load_scenario
-from maglev_sim.sensors import G, SensorModel, parse_sensors
+from maglev_sim.sensors import KINDS, G, SensorModel, parse_sensors
 from maglev_sim.simulation import SensorFrame, Simulation
 
 M, BODIES, PERIOD = 6, 3, 1.0e-3
@@ -176,3 +176,14 @@ def test_simulation_sample_reads_the_sensors_and_sample_truth_the_state() -> Non
         assert np.array_equal(getattr(measured, key), getattr(again, key))
         assert not np.array_equal(getattr(measured, key), getattr(true, key))
     assert np.abs(measured.accel - true.accel).max() < 10 * (100e-6 * G * math.sqrt(500) + 2e-3 * G)
+
+
+def test_every_default_names_its_sensor_class_and_the_body_accelerometer_is_quieter_than_the_carbody() -> None:
+    from maglev_sim.sensors import DEFAULTS, SENSOR_CLASSES
+
+    assert set(SENSOR_CLASSES) == set(DEFAULTS) == set(KINDS)
+    body = DEFAULTS["body_accel"]
+    rms = body["noise_density"] * math.sqrt(body["bandwidth"])
+    # the carbody's lateral vibration on a vertical-only 1 mm track is a few 1e-3 m/s^2: the sensor must read less
+    assert rms < 1e-3, rms
+    assert "servo" in SENSOR_CLASSES["body_accel"] and "MEMS" in SENSOR_CLASSES["accel"]

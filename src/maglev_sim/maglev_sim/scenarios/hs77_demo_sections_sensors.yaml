@@ -31,5 +31,6 @@ sensors:
   # converter range, 12-bit converter (both per point from its range: 0.35 A
   # and 17 mA for a 70 A levitation coil)
   current: {}
-  # the bodies' accelerometers the monitor reads: the same MEMS class
-  body_accel: {noise_density: 9.8e-4, resolution: 6.0e-4, bias_std: 0.02}
+  # the bodies' accelerometers the monitor reads: servo (force-balance) ride-quality
+  # class, 5 ug/sqrt(Hz) over 100 Hz (0.0005 m/s^2 RMS), 24 bits over +-2 g, 0.5 mg offset
+  body_accel: {}
