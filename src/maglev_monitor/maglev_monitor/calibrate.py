@@ -157,7 +157,9 @@ def scenario_of(base: dict[str, Any], case: dict[str, Any], where: str) -> dict[
         overrides["levitation"] = {**overrides.get("levitation", {}), "kp": float(case["kp_factor"]) * bound}
         mapping["gain_overrides"] = overrides
     if case.get("sensors", "ideal") == "default":
-        mapping["sensors"] = {"seed": int(case.get("seed", 0))}
+        from maglev_sim.sensors import KINDS
+
+        mapping["sensors"] = {"seed": int(case.get("seed", 0)), **{kind: {} for kind in KINDS}}  # every kind listed
     elif case.get("sensors", "ideal") != "ideal":
         raise ConfigError(where, "sensors", f"expected ideal or default, got {case['sensors']!r}")
     return mapping

@@ -5,14 +5,16 @@ goes with (current / gap)^2, its inductance with 1 / gap, and its converter
 clips voltage and current.  The linearised twin replaces all of that by the
 tangent at the operating point, so the vehicle departs from its twin exactly
 as far as its magnets depart from a linear law.  Per control point the window's
-force is fitted by least squares with a plane in (current, gap),
+force is fitted by least squares with a plane and the second-order terms in
+(standardised, centred) current and gap,
 
-    F ~ F0 + a (i - mean i) + b (gap - mean gap),
+    F ~ F0 + a i + b g + c i^2 + d g^2 + e i g,
 
-and the residual is the part of the force no linearisation explains; the
-kind's **force share** pools the points by energy,
+and the second-order part q = c i^2 + d g^2 + e i g is what no linearisation
+explains (the law is smooth: higher orders are small where the magnet
+holds); the kind's **force share** pools the points by energy,
 
-    s = sqrt(sum_k RMS(residual_k)^2 / sum_k var(F_k)),
+    s = sqrt(sum_k RMS(q_k)^2 / sum_k var(F_k)),
 
 so quiet points (a guidance magnet on a vertical-only track, whose force
 varies by round-off) weigh nothing.  A kind whose dynamic force is below
@@ -68,25 +70,47 @@ class MagnetLinearity:
 
 
 def force_share(gap: np.ndarray, current: np.ndarray, force: np.ndarray) -> float:
-    """Pooled residual share of the best plane F(i, gap) per point; arrays (samples, points)."""
+    """Pooled share of the force that second-order terms in (current, gap) add to the best plane.
+
+    Arrays (samples, points).  Per point the force is fitted by least squares
+    with the plane and the three second-order terms of the standardised,
+    centred current and gap; the share is the second-order part's RMS over
+    the force's.  Not the plane's residual: the gap and current come through
+    their sensors (the force does not), and their white noise leaves a plane
+    a residual of tens of per cent on a linear response (measured with the
+    packaged sensor classes), while noise does not correlate with the force's
+    curvature.  Without noise both read the same on the magnets' smooth law.
+    """
     gap, current, force = (_columns(a) for a in (gap, current, force))
     f = force - force.mean(axis=0)
-    residual = np.empty_like(f)
-    for k in range(f.shape[1]):  # per point: least squares on unit-norm columns (a constant one drops out)
-        columns = np.column_stack([current[:, k] - current[:, k].mean(), gap[:, k] - gap[:, k].mean()])
-        norms = np.linalg.norm(columns, axis=0)
-        columns = columns[:, norms > 0.0] / norms[norms > 0.0]
-        if columns.shape[1]:
-            coef = np.linalg.lstsq(columns, f[:, k], rcond=1e-10)[0]
-            residual[:, k] = f[:, k] - columns @ coef
-        else:
-            residual[:, k] = f[:, k]
     variance = (f * f).sum()
     static = np.abs(force.mean(axis=0)).sum()
     n = force.shape[0]
-    if n < 3 or variance <= (QUIET * static) ** 2 * n:
+    if n < 6 or variance <= (QUIET * static) ** 2 * n:
         return float("nan")
-    return float(np.sqrt((residual * residual).sum() / variance))
+    curved = sum(_second_order_power(current[:, k], gap[:, k], f[:, k]) for k in range(f.shape[1]))
+    return float(np.sqrt(curved / variance))
+
+
+def _second_order_power(current: np.ndarray, gap: np.ndarray, f: np.ndarray) -> float:
+    """Sum of squares of the fitted second-order part of f (centred) in the point's current and gap."""
+    linear = []
+    for signal in (current, gap):
+        spread = np.std(signal)
+        if spread > 1e-12 * max(abs(float(np.mean(signal))), 1e-300):  # not constant to round-off
+            linear.append((signal - signal.mean()) / spread)
+    if not linear:
+        return 0.0
+    products = [a * b for j, a in enumerate(linear) for b in linear[j:]]
+    quadratic = np.column_stack([p - p.mean() for p in products])
+    columns = np.column_stack([*linear, quadratic])
+    norms = np.linalg.norm(columns, axis=0)
+    keep = norms > 0.0
+    coef = np.linalg.lstsq(columns[:, keep] / norms[keep], f, rcond=1e-10)[0]
+    coef_all = np.zeros(columns.shape[1])
+    coef_all[keep] = coef / norms[keep]
+    part = quadratic @ coef_all[len(linear):]
+    return float(part @ part)
 
 
 def _columns(a: np.ndarray) -> np.ndarray:

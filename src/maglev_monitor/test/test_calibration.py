@@ -6,6 +6,7 @@ import math
 from functools import cache
 
 import pytest
+from maglev_sim.scenario import parse_scenario
 
 from maglev_common.validation import ConfigError
 from maglev_monitor.calibrate import load_corpus, parse_corpus, run_case, stability_bound, window_table
@@ -39,7 +40,10 @@ def test_case_keys_become_the_scenario() -> None:
                                                "amplitude": 0.002, "start": 200.0, "end": 500.0}]
     assert defect["track"]["components"][0] == {"type": "local_defect", "depth": 0.01, "length": 4.0,
                                                 "position": 300.0}
-    assert defect["sensors"] == {"seed": 4}
+    # every kind listed: a kind left out of a sensors block reads the truth
+    assert defect["sensors"] == {"seed": 4, "gap": {}, "gap_rate": {}, "accel": {}, "current": {}, "body_accel": {}}
+    scenario = parse_scenario(defect, "d")
+    assert set(scenario.settings.sensors.kinds) == {"gap", "gap_rate", "accel", "current", "body_accel"}
 
 
 @pytest.mark.parametrize(("data", "message"), [

@@ -59,12 +59,19 @@ def test_a_plane_in_current_and_gap_has_no_force_share_and_a_square_law_has_its_
     current = 30.0 + rng.normal(0.0, 1.0, (4000, 3))
     gap = 0.01 + rng.normal(0.0, 1e-4, (4000, 3))
     assert force_share(gap, current, 100.0 + 5.0 * current - 3e4 * gap) < 1e-9
-    # F = i^2 for a small sine of i: the residual is the square's second harmonic
+    # F = i^2 for a small sine of i: the second-order part is the square's second harmonic
     i = 30.0 + 3.0 * np.sin(2.0 * np.pi * T)
     share = force_share(np.full_like(i, 0.01), i, i * i)
-    # i^2 = 900 + 180 s + 9 s^2: the plane takes 180 s; left 9 (s^2 - 1/2), RMS 9 / sqrt 8 against RMS(F)
+    # i^2 = 900 + 180 s + 9 s^2: the plane takes 180 s, the second order 9 (s^2 - 1/2), RMS 9 / sqrt 8
+    # against RMS(F)
     expected = (9.0 / math.sqrt(8.0)) / math.sqrt((180.0 ** 2) / 2.0 + 81.0 / 8.0)
     assert share == pytest.approx(expected, rel=1e-6)
+    # white noise on the gap and current read by sensors does not read as curvature (a plane's residual
+    # would be the noise): a linear law stays near 0, a curved one is attenuated, never inflated
+    noise = rng.normal(0.0, 2e-5, i.size), rng.normal(0.0, 0.35, i.size)
+    assert force_share(0.01 + noise[0], i + noise[1], 10.0 * i) < 0.01  # DN scale 0.03: a third of the gate
+    noisy = force_share(0.01 + noise[0], i + noise[1], i * i)
+    assert 0.75 * expected < noisy < 1.02 * expected
     assert math.isnan(force_share(np.full((100, 2), 0.01), np.full((100, 2), 30.0), np.full((100, 2), 1e4)))
 
 
@@ -74,7 +81,8 @@ def test_saturation_counts_samples_at_a_converter_limit() -> None:
     limits = np.array([0.0, 0.0]), np.array([60.0, 60.0]), np.array([300.0, 300.0])
     assert saturation_share(current, voltage, *limits) == 0.75
     assert saturation_share(current, None, *limits) == 0.5
-    m = magnet_linearity(np.full((4, 2), 0.01), current, current ** 2, voltage, *limits)
+    current, voltage = np.tile(current, (3, 1)), np.tile(voltage, (3, 1))  # enough samples for a share
+    m = magnet_linearity(np.full((12, 2), 0.01), current, current ** 2, voltage, *limits)
     assert m.saturation == 0.75 and m.points == 2
     assert m.dn_equivalent() == pytest.approx(DN_SCALE * m.share)
 
@@ -135,7 +143,8 @@ def test_the_magnet_alarm_rises_with_the_curvature_and_falls_with_a_hold() -> No
     assert "magnet linearity" in raised[0].event.text and raised[-1].stamp_ns < 2_500_000_000
     assert alarm.push(2000, stamps[2000:], *bent) == []  # a re-sent batch is skipped
     fallen = alarm.push(4000, stamps[4000:], *quiet)
-    assert [a.event.level for a in fallen] == [Level.WARNING, Level.NORMAL]
+    levels = [a.event.level for a in fallen]  # down to NORMAL (through WARNING or not: windows mix both laws)
+    assert levels[-1] == Level.NORMAL and levels == sorted(levels, reverse=True)
     assert fallen[-1].stamp_ns >= 4_000_000_000 + 1e9 * config.alarm_hold_s  # held at least the hold
 
 
