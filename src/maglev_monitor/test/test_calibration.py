@@ -6,12 +6,12 @@ import math
 from functools import cache
 
 import pytest
-from maglev_sim.scenario import parse_scenario
 
 from maglev_common.validation import ConfigError
 from maglev_monitor.calibrate import load_corpus, parse_corpus, run_case, stability_bound, window_table
 from maglev_monitor.calibration_report import confusion, magnet_value, meets, spearman, status, targets, truth_class
 from maglev_monitor.methods import DEFAULT_METHOD
+from maglev_sim.scenario import parse_scenario
 
 DEFAULT = DEFAULT_METHOD
 OLD = "bandlimit+surrogate+periodic"
