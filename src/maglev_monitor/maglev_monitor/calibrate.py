@@ -64,7 +64,7 @@ from .truth import ground_truth, run_pair, window_bounds
 PACKAGED = Path(__file__).resolve().parent / "corpora"
 TRACK_KEYS = ("amplitude", "wavelength", "direction", "section", "depth", "length", "at", "level", "seed")
 CASE_KEYS = (*TRACK_KEYS, "kp_factor", "sensors")
-CORPUS_VERSION = 3  #: bump when a change alters a case's rows (the cache key holds it)
+CORPUS_VERSION = 4  #: bump when a change alters a case's rows (the cache key holds it)
 
 
 @dataclass(frozen=True)

@@ -348,12 +348,26 @@ def compile_kernels() -> float:
     """
     started = time.perf_counter()
     n = np.arange(1600, dtype=float)
-    signal_dn(np.cos(2 * np.pi * n / 23.0) + 0.3 * np.cos(2 * np.pi * n / 7.1), 200.0)
+    plain_dn(np.cos(2 * np.pi * n / 23.0) + 0.3 * np.cos(2 * np.pi * n / 7.1), 200.0)
     return time.perf_counter() - started
 
 
-def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None, sift_kind: str = "sift") -> DnResult:
-    """DN of a signal window sampled at fs: EMD, direct quadrature, GZC."""
+def signal_dn(x: ArrayLike, fs: float, params: DnParams | None = None, method: str | None = None,
+              band_hz: float = 0.0) -> DnResult:
+    """DN of a signal window sampled at fs by a DN method (default: the calibrated one).
+
+    The calibrated method is what the monitor, the analysis and the sweeps
+    use, so a library user reads what they read; ``method="plain"`` (or
+    :func:`plain_dn`) is the published definition alone.  ``band_hz`` is the
+    channel's band for the ``bandlimit`` part (0: none).
+    """
+    from .methods import DEFAULT_METHOD, DnMethod  # the methods build on this module's plain DN
+
+    return DnMethod(method or DEFAULT_METHOD)(np.asarray(x, dtype=float).ravel(), fs, params or DnParams(), band_hz)
+
+
+def plain_dn(x: ArrayLike, fs: float, params: DnParams | None = None, sift_kind: str = "sift") -> DnResult:
+    """The DN as published: EMD, direct quadrature, GZC (no method part)."""
     params = params or DnParams()
     x = np.asarray(x, dtype=float).ravel()
     reason = check_window(x, params)

@@ -48,17 +48,23 @@ class GzcResult:
     times: FloatArray  #: quarter-wave mid-times
     frequency: FloatArray  #: cycles per sample
     amplitude: FloatArray
+    edges: FloatArray  #: the critical points bounding the quarters (one more than quarters)
 
     def on_grid(self, n: int, fs: float) -> tuple[FloatArray, FloatArray]:
-        """Frequency (Hz) and amplitude interpolated onto samples 0..n-1.
+        """Frequency (Hz) and amplitude on samples 0..n-1: each quarter's value over its quarter.
 
-        Linear between quarter-wave mid-times, held constant beyond the first
-        and last quarter (those edge samples are trimmed before averaging).
+        The method attributes a mean to the interval between two critical
+        points, so a sample takes the value of the quarter it lies in (the
+        first and last quarter's beyond them; those edge samples are trimmed
+        before averaging).  Interpolating linearly between quarter mid-times
+        instead smooths the means and reads an asymmetric (Stokes-type) wave
+        low: cos(w t + e sin w t) at e = 0.5 gave 0.239 where the definition
+        gives 0.252 (the Duffing-type oracle, whose quarters are all equal,
+        is the same either way).
         """
-        grid = np.arange(n, dtype=float)
-        f = np.interp(grid, self.times, self.frequency) * fs
-        a = np.interp(grid, self.times, self.amplitude)
-        return f, a
+        quarter = np.searchsorted(self.edges, np.arange(n, dtype=float), side="right") - 1
+        quarter = np.clip(quarter, 0, self.frequency.size - 1)
+        return self.frequency[quarter] * fs, self.amplitude[quarter]
 
 
 def generalized_zero_crossing(x: FloatArray) -> GzcResult:
@@ -67,7 +73,7 @@ def generalized_zero_crossing(x: FloatArray) -> GzcResult:
     if c.size < MIN_CRITICAL_POINTS:
         raise GzcError(f"{c.size} critical points, need {MIN_CRITICAL_POINTS}")
     frequency, amplitude = kernels.quarter_wave_means(c, heights, _SPANS)
-    return GzcResult(0.5 * (c[:-1] + c[1:]), frequency, _fill_nan(amplitude))
+    return GzcResult(0.5 * (c[:-1] + c[1:]), frequency, _fill_nan(amplitude), np.asarray(c, dtype=float))
 
 
 def _fill_nan(a: FloatArray) -> FloatArray:

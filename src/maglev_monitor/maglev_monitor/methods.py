@@ -1,6 +1,6 @@
 """DN estimation methods: what is done to a window besides the plain DN, by name.
 
-The plain DN (EMD, direct quadrature, GZC: :func:`~maglev_monitor.dn.signal_dn`)
+The plain DN (EMD, direct quadrature, GZC: :func:`~maglev_monitor.dn.plain_dn`)
 was defined on clean harmonic responses.  On a noisy or broadband window it
 reads large values for linear signals, so an alarm on it does not mean
 nonlinear vibration.  A method is a ``+``-joined set of parts, each
@@ -55,7 +55,7 @@ from scipy.optimize import minimize_scalar
 from scipy.signal import butter, sosfiltfilt
 
 from .critical import FloatArray
-from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, signal_dn
+from .dn import NOT_SIGNIFICANT, SIFTS, DnParams, DnResult, plain_dn
 
 PARTS = ("plain", "bandlimit", "floor", "surrogate", "periodic", "magnet", *(k for k in SIFTS if k != "sift"))
 #: the calibrated method: of a file without ``method:``, of ``DnMethod()``, the sweeps and the analysis
@@ -202,18 +202,18 @@ class DnMethod:
         if "periodic" in self.parts:
             correlation, period = periodicity(x)
             if correlation >= params.periodic_min:
-                result = signal_dn(periodic_part(raw, period, 0.45), fs, own, self.sift_kind)
+                result = plain_dn(periodic_part(raw, period, 0.45), fs, own, self.sift_kind)
                 return dataclasses.replace(result, reason=_join(
                     result.reason, f"periodic (correlation {correlation:.3f} after whole periods of "
                                    f"{period / fs:.3g} s): DN of its harmonics, no surrogate test"))
-        result = signal_dn(x, fs, own, self.sift_kind)
+        result = plain_dn(x, fs, own, self.sift_kind)
         if "surrogate" not in self.parts or not result.valid or result.value <= params.surrogate_gate:
             return result
         return SurrogateTest.of(result, np.asarray(x, dtype=float), own, params)
 
     def surrogate_dn(self, surrogate: FloatArray, fs: float, own: DnParams) -> DnResult:
         """The DN of one surrogate, computed exactly as the window's."""
-        return signal_dn(surrogate, fs, own, self.sift_kind)
+        return plain_dn(surrogate, fs, own, self.sift_kind)
 
     def surrogate_dns(self, surrogates: Iterable[FloatArray], fs: float, own: DnParams,
                       stop_at: float) -> list[DnResult]:

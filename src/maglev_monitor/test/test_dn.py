@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from scipy.interpolate import PchipInterpolator
 
-from maglev_monitor.dn import DnParams, dn_stage, signal_dn
+from maglev_monitor.dn import DnParams, dn_stage, plain_dn, signal_dn
 from maglev_monitor.gzc import generalized_zero_crossing
 from maglev_monitor.quadrature import QuadratureError, direct_quadrature, pchip
 
@@ -184,3 +184,41 @@ def test_energy_weights_sum_to_one_and_exclude_residual() -> None:
     assert sum(imf.weight for imf in result.imfs) == pytest.approx(1.0)
     assert all(imf.energy_share >= 0.01 for imf in result.imfs)
     assert result.value < 0.05
+
+
+def stokes_dn(e: float, quarters: int = 400) -> float:
+    """The definition's DN of cos(w t + e sin w t), from its exact critical points (phase = k pi / 2).
+
+    IF = w (1 + e cos w t); the GZC mean of each quarter (seven period
+    estimates) holds over that quarter; the deviation is averaged densely.
+    """
+    from scipy.optimize import brentq
+
+    w = 2.0 * np.pi
+
+    def phase(t: float) -> float:
+        return w * t + e * np.sin(w * t)
+
+    c = np.array([brentq(lambda t, k=k: phase(t) - k * np.pi / 2.0, (k - 1.5) / 4.0, (k + 1.5) / 4.0)
+                  for k in range(quarters)])
+    i = np.arange(4, c.size - 5)
+    f_z = (4.0 / (4.0 * (c[i + 1] - c[i])) + 2.0 / (2.0 * (c[i + 2] - c[i])) + 2.0 / (2.0 * (c[i + 1] - c[i - 1]))
+           + 1.0 / (c[i + 4] - c[i]) + 1.0 / (c[i + 3] - c[i - 1]) + 1.0 / (c[i + 2] - c[i - 2])
+           + 1.0 / (c[i + 1] - c[i - 3])) / 12.0
+    t = np.linspace(c[i[0]], c[i[-1] + 1], 400_000, endpoint=False)
+    mean = f_z[np.searchsorted(c[i], t, side="right") - 1]
+    return float(np.sqrt(np.mean(((1.0 + e * np.cos(w * t) - mean) / mean) ** 2)))
+
+
+def test_stokes_oracle_of_the_definition() -> None:
+    # the GZC mean of an asymmetric wave varies from quarter to quarter: below e / sqrt 2 against a constant mean
+    assert stokes_dn(0.5) == pytest.approx(0.2519, abs=5e-4)
+    assert stokes_dn(0.1) < 0.1 / np.sqrt(2.0)
+
+
+@pytest.mark.parametrize("e", [0.1, 0.2, 0.3, 0.4, 0.5])
+def test_full_pipeline_reads_the_stokes_oracle(e: float) -> None:
+    x = np.cos(W * T + e * np.sin(W * T))
+    expected = stokes_dn(e)
+    assert signal_dn(x, FS).value == pytest.approx(expected, rel=0.03)  # the calibrated default
+    assert plain_dn(x, FS).value == pytest.approx(expected, rel=0.03)  # the published definition

@@ -10,13 +10,15 @@ DN reads above the CRITICAL threshold.
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from scipy.signal import lfilter
 
 from maglev_monitor import methods
-from maglev_monitor.config import ConfigError, load_config, parse_config
+from maglev_monitor.config import ConfigError, MonitorConfig, load_config, packaged_configs, parse_config
 from maglev_monitor.dn import (
     BELOW_FLOOR,
     NOT_SIGNIFICANT,
@@ -25,9 +27,10 @@ from maglev_monitor.dn import (
     DnParams,
     DnResult,
     describe_result,
+    plain_dn,
     signal_dn,
 )
-from maglev_monitor.methods import DnMethod, method_problem, periodic_part, periodicity
+from maglev_monitor.methods import DEFAULT_METHOD, DnMethod, method_problem, periodic_part, periodicity
 from maglev_monitor.rolling import Monitor
 
 FS = 200.0
@@ -87,7 +90,7 @@ def test_status_says_why() -> None:
 @pytest.mark.parametrize("fraction", [0.01, 0.03])
 def test_bandlimit_reads_a_noisy_cosine_near_zero(fraction: float) -> None:
     x = noisy(np.cos(W * T), fraction)
-    assert signal_dn(x, FS).value > 0.1  # the false alarm: plain DN reads WARNING or above
+    assert plain_dn(x, FS).value > 0.1  # the false alarm: plain DN reads WARNING or above
     assert DnMethod("bandlimit")(x, FS, DnParams(), BAND).value < 0.05
 
 
@@ -168,10 +171,35 @@ def test_packaged_method_finds_a_narrowband_random_response_not_significant(monk
     """The rank test stops at the first surrogate reading the window's DN: a random window costs few DNs."""
     method, params = packaged()
     calls = []
-    dn = methods.signal_dn
-    monkeypatch.setattr(methods, "signal_dn", lambda *a: calls.append(1) or dn(*a))
+    dn = methods.plain_dn
+    monkeypatch.setattr(methods, "plain_dn", lambda *a: calls.append(1) or dn(*a))
     x = lightly_damped_mode()
     result = method(x, FS, params, BAND)
     assert result.status == NOT_SIGNIFICANT and result.raw > 0.1, result
     assert params.surrogates == 19 and params.surrogate_quantile == 1.0
     assert 2 <= len(calls) < 1 + params.surrogates, len(calls)
+
+
+def test_one_default_everywhere(tmp_path: Path) -> None:
+    """signal_dn, DnMethod(), MonitorConfig, a file without ``method:`` and the packaged files: the calibrated one."""
+
+    x = noisy(np.cos(W * T), 0.03)
+    assert signal_dn(x, FS) == DnMethod()(x, FS, DnParams()) == DnMethod(DEFAULT_METHOD)(x, FS, DnParams())
+    assert signal_dn(x, FS).value < 0.05 < 0.1 < plain_dn(x, FS).value  # the plain DN's false alarm is gone
+    assert signal_dn(x, FS, method="plain") == plain_dn(x, FS)  # the published definition, by name
+    assert {f.name: f.default for f in dataclasses.fields(MonitorConfig)}["method"] == DEFAULT_METHOD
+    tree = yaml.safe_load((Path(__file__).parents[1] / "maglev_monitor" / "config" / "hs77.yaml").read_text())
+    tree.pop("method", None)
+    (tmp_path / "m.yaml").write_text(yaml.safe_dump(tree))
+    assert load_config(tmp_path / "m.yaml").method == DEFAULT_METHOD
+    assert {load_config(name).method for name in packaged_configs()} == {DEFAULT_METHOD}
+
+
+@pytest.mark.parametrize("e", [0.05, 0.1, 0.2])
+def test_the_default_reads_the_duffing_oracle_at_30_db(e: float) -> None:
+    x = noisy(np.cos(W * T + e * np.sin(2.0 * W * T)), snr(30.0))
+    assert signal_dn(x, FS).value == pytest.approx(np.sqrt(2.0) * e, rel=0.1)
+
+
+def test_the_default_reads_a_cosine_at_20_db_near_zero() -> None:
+    assert signal_dn(noisy(np.cos(W * T), snr(20.0)), FS).value < 0.05

@@ -13,7 +13,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from maglev_monitor.alarm import Level
 from maglev_monitor.config import load_config
-from maglev_monitor.dn import signal_dn
+from maglev_monitor.dn import plain_dn
 from maglev_monitor.rolling import CDN_SOURCE, Monitor, RingBuffer, decimate
 
 CONFIG = load_config()
@@ -70,8 +70,8 @@ def test_no_update_before_window_is_full() -> None:
 def test_decimation_preserves_in_band_oracle_dn(rate: float) -> None:
     e = 0.1
     x = oracle(e, CONFIG.window_s)
-    full = signal_dn(x, FS, CONFIG.dn)
-    low = signal_dn(decimate(x, FS, rate), rate, CONFIG.dn)
+    full = plain_dn(x, FS, CONFIG.dn)
+    low = plain_dn(decimate(x, FS, rate), rate, CONFIG.dn)
     assert full.valid and low.valid
     assert low.value == pytest.approx(np.sqrt(2) * e, rel=0.03)
     assert low.value == pytest.approx(full.value, rel=0.01)
