@@ -2,8 +2,9 @@
 
 Launches the simulator, every PID node, the DN/CDN monitor and a recorder
 (``maglev_bringup/demo.launch.yaml``), prints the simulator's progress and
-every alarm change as it happens, then analyses the recorded bag offline
-and says where the bag and the plots are. Output goes to
+every alarm change as it happens, then analyses the recorded bag offline,
+runs the scenario in-process against its linearised twin (the truth the
+alarms should follow: ``truth.png``) and says where the bag and the plots are. Output goes to
 ``results/demo-<time>/`` (or ``--output``). Exit status 0 when the run
 finished and the analysis was written.
 """
@@ -63,6 +64,12 @@ def analyse(bag: Path, outdir: Path) -> int:
                            "--window", str(WINDOW_S), "--hop", str(HOP_S)]).returncode
 
 
+def against_twin(scenario: str, outdir: Path) -> int:
+    """The vehicle against its linearised twin in-process: nu and the twin's CDN beside the vehicle's."""
+    return subprocess.run(["ros2", "run", "maglev_monitor", "truth", scenario, "-o", str(outdir),
+                           "--window", str(WINDOW_S), "--hop", str(HOP_S)]).returncode
+
+
 def main(argv: list[str] | None = None) -> int:
     options = parse_arguments(sys.argv[1:] if argv is None else argv)
     stamp = datetime.datetime.now().strftime("%Y%m%d-%H%M%S")
@@ -93,6 +100,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[demo] ride comfort of the {body}: ISO 2631-1 weighted RMS {comfort['vertical_rms']:.3f} vertical, "
               f"{comfort['lateral_rms']:.3f} lateral m/s^2 ({comfort['band']}); Sperling Wz "
               f"{comfort['sperling_vertical']:.2f} / {comfort['sperling_lateral']:.2f}")
+    if against_twin(options.scenario, analysis) != 0:
+        print(f"[demo] the comparison of {options.scenario} with its linearised twin failed", file=sys.stderr)
+        return 1
     print(f"[demo] bag:   {bag}")
     print(f"[demo] plots: {analysis} ({', '.join(sorted(p.name for p in analysis.glob('*.png')))})")
     return 0

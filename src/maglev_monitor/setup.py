@@ -29,6 +29,7 @@ setup(
             "sweep = maglev_monitor.sweep:main",
             "analyze = maglev_monitor.analysis:main",
             "calibrate = maglev_monitor.calibrate:main",
+            "truth = maglev_monitor.twin_report:main",
         ],
     },
 )

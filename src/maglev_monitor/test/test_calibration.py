@@ -132,3 +132,22 @@ def test_a_deep_defect_is_critical_and_a_shallow_long_one_normal() -> None:
     rows = window_table([shallow])
     assert all(truth_class(r) == "linear" for r in rows), [r["nu"] for r in rows]
     assert max(levels(shallow)) == 0 and max(levels(shallow, OLD)) >= 1  # the DN alone alarmed here
+
+
+@pytest.mark.slow
+def test_the_demo_scenario_tells_the_truth() -> None:
+    """The default demo: its linear transient stays NORMAL, its nonlinear section raises CRITICAL before contact."""
+    from maglev_monitor.sweep import monitor_config
+    from maglev_monitor.twin_report import peaks, scenario_mapping, timeline
+
+    config = monitor_config({"config": "hs77", "window": 4.0, "hop": 1.0})
+    rows = timeline(config, scenario_mapping("hs77_demo_sections"))
+    first_section = [r for r in rows if 5.0 <= r["end_s"] <= 12.0]  # windows over the 80 m / 3 mm waves
+    assert {r["label"] for r in first_section} == {"linear"} and {r["level"] for r in first_section} == {"NORMAL"}
+    second = [r for r in rows if 14.0 <= r["end_s"] <= 18.0]  # windows inside the 20 m / 6 mm waves
+    assert min(r["nu"] for r in second) > 0.02 and {r["level"] for r in second} == {"CRITICAL"}
+    assert {r["twin_level"] for r in rows} == {"NORMAL"}  # the twin is linear: no alarm on it anywhere
+    alarmed = [r["end_s"] for r in rows if r["level"] != "NORMAL"]
+    assert alarmed[0] >= 13.0  # not before the nonlinear section
+    summary = peaks(rows)
+    assert summary["linear_windows_above_warning"] == 0 and summary["max_gap_excursion"] < 0.5  # far from contact

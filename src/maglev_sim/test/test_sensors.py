@@ -150,7 +150,8 @@ def test_runs_with_sensors_are_reproducible_and_fused_equals_stepwise(tmp_path) 
 def test_packaged_demo_with_sensors_configures_every_kind() -> None:
     config = load_scenario("hs77_demo_sections_sensors").settings.sensors
     assert set(config.kinds) == {"gap", "gap_rate", "accel", "current", "body_accel"}
-    assert config.kinds["gap"].noise == 20e-6 and load_scenario("hs77_demo_sections").settings.sensors is None
+    assert config.kinds["gap"].noise == 20e-6 and config.kinds["body_accel"].noise_density == 5e-6 * 9.80665
+    assert load_scenario("hs77_demo_sections").settings.sensors is None
 
 
 def test_without_effective_sensors_a_run_is_bit_identical() -> None:

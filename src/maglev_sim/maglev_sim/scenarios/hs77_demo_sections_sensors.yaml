@@ -1,10 +1,13 @@
 description: >
-  The demo (hs77_demo_sections: hs77 at 600 km/h, 3 mm waves of 80 m from 800
-  to 1600 m and of 140 m from 2500 to 3200 m) read through realistic sensors.
-  Measured in-process with the demo's monitor (4 s windows): the sensor noise,
-  fed back through the controllers, makes every body vibrate randomly, and
-  the DN of that linear random vibration reads CDN 0.23-0.27 on the smooth
-  track too (CRITICAL throughout): a yardstick for alarms that must not fire on it.
+  The demo (hs77_demo_sections: 3 mm waves of 80 m from 800 to 1600 m, 6 mm
+  waves of 20 m from 2167 to 3000 m) read through the packaged sensor classes.
+  Measured in-process: the cascade controllers pass the sensors' white noise
+  into their coil voltage commands (RMS 60 % of the converter limit, at the
+  limit 14 % of the time at the worst point; 0.1 % RMS without sensors), so
+  the converters clip throughout, on the vehicle and on its twin: every
+  window is nonlinear by the truth's rule and the monitor reads CRITICAL
+  from the first window. What controllers need first is measurement
+  filtering; the magnet part itself reads sensor noise as no nonlinearity.
 vehicle: hs77
 magnet_type: ems
 speed_kmh: 600.0
@@ -12,7 +15,7 @@ duration: 22.0
 track:
   components:
     - {type: harmonic, direction: vertical, wavelength: 80.0, amplitude: 0.003, start: 800.0, end: 1600.0}
-    - {type: harmonic, direction: vertical, wavelength: 140.0, amplitude: 0.003, start: 2500.0, end: 3200.0}
+    - {type: harmonic, direction: vertical, wavelength: 20.0, amplitude: 0.006, start: 2166.7, end: 3000.0}
 # Sensors as measured: the controllers and the monitor read these, not the truth
 # (SI units; g = 9.80665 m/s^2). Values from real sensor classes:
 sensors:
