@@ -363,7 +363,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     write_csv(rows, args.output / "windows.csv")
     from .calibration_report import report
 
-    summary = report(rows, corpus.methods, args.output)
+    summary = report(rows, corpus.methods, args.output, results=results)
     print(summary)
     print(f"{len(results)} cases, {len(rows)} windows in {time.perf_counter() - started:.1f} s -> "
           f"{args.output / 'windows.csv'}")

@@ -180,7 +180,7 @@ def plot(rows: Sequence[dict[str, Any]], scores: dict[str, Score], outdir: Path)
             ax.set_xscale("log")
             ax.set_xlim(1e-6, 2.0)
             ax.set_title(f"{name}: {split} part", fontsize=9)
-            ax.set_xlabel("nonlinearity share nu (twin ground truth; forced-nonlinear windows by colour)")
+            ax.set_xlabel("nu against the twin (forced-nonlinear windows by colour)")
             ax.set_ylabel("score")
             ax.legend(fontsize=7, loc="upper left")
     fig.tight_layout()
@@ -208,16 +208,45 @@ def plot(rows: Sequence[dict[str, Any]], scores: dict[str, Score], outdir: Path)
     return paths
 
 
+LEAD_KEYS = ("lead_magnet_warning", "lead_magnet_critical", "lead_gap_warning", "lead_gap_critical")
+
+
+def lead_summary(results: Sequence[dict[str, Any]]) -> dict[str, Any]:
+    """Over the cases whose vehicle lost levitation: how long before the loss each source first raised each level.
+
+    The DN cannot see these (many end before a first window fills); the magnet
+    alarm and the gap margin are the sources that must.
+    """
+    losses = [{"family": r["family"], "case": r["case"], **r["lead"]} for r in results if r.get("lead")]
+    out: dict[str, Any] = {"cases": len(losses), "losses": losses}
+    for key in LEAD_KEYS:
+        leads = [c[key] for c in losses if c.get(key) is not None]
+        out[key] = {"raised": len(leads), "median_s": float(np.median(leads)) if leads else None,
+                    "min_s": min(leads) if leads else None}
+    return out
+
+
+def format_leads(summary: dict[str, Any]) -> str:
+    parts = []
+    for key in LEAD_KEYS:
+        f = summary[key]
+        when = f"median {f['median_s']:.3f} s, least {f['min_s']:.3f} s before" if f["raised"] else "never"
+        parts.append(f"{key[5:].replace('_', ' ')} raised in {f['raised']}/{summary['cases']} ({when})")
+    return f"{summary['cases']} cases lost levitation: " + "; ".join(parts)
+
+
 def report(rows: Sequence[dict[str, Any]], methods: Sequence[str], outdir: Path,
-           scores: dict[str, Score] | None = None) -> str:
-    """The targets table, confusion tables (JSON) and figures of each score; returns the table as text."""
+           scores: dict[str, Score] | None = None, results: Sequence[dict[str, Any]] = ()) -> str:
+    """The targets table, confusion tables (JSON), lead times and figures of each score; returns text."""
     scores = scores or alarm_scores(methods)
     figures = {name: {split: targets(part, score) for split, part in by_split(rows).items()}
                for name, score in scores.items()}
     tables = {name: {split: confusion(part, score) for split, part in by_split(rows).items()}
               for name, score in scores.items()}
+    leads = lead_summary(results)
     (outdir / "calibration.json").write_text(json.dumps(
-        {"windows": len(rows), "cases": len({r["case_id"] for r in rows}), "targets": figures,
-         "confusion": tables}, indent=1, default=float) + "\n")
+        {"windows": len(rows), "cases": len(results) or len({r["case_id"] for r in rows}),
+         "cases_with_windows": len({r["case_id"] for r in rows}), "targets": figures,
+         "confusion": tables, "lead_before_loss": leads}, indent=1, default=float) + "\n")
     plot(rows, scores, outdir)
-    return "\n".join(format_targets(name, f) for name, f in figures.items())
+    return "\n".join([*(format_targets(name, f) for name, f in figures.items()), format_leads(leads)])

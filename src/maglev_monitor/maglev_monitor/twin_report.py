@@ -93,8 +93,8 @@ def plot(rows: Sequence[dict[str, Any]], config: MonitorConfig, path: Path, titl
 
     t = [r["end_s"] for r in rows]
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
-    top.step(t, [r["cdn"] for r in rows], where="post", label="vehicle CDN", color="tab:red")
-    top.step(t, [r["twin_cdn"] for r in rows], where="post", label="linearised twin CDN", color="tab:blue",
+    top.step(t, [r["cdn"] for r in rows], where="pre", label="vehicle CDN", color="tab:red")
+    top.step(t, [r["twin_cdn"] for r in rows], where="pre", label="linearised twin CDN", color="tab:blue",
              linestyle="--")
     for value, name in ((config.alarm.warning, "WARNING"), (config.alarm.critical, "CRITICAL")):
         top.axhline(value, color="grey", linewidth=0.8, linestyle=":")
@@ -102,7 +102,7 @@ def plot(rows: Sequence[dict[str, Any]], config: MonitorConfig, path: Path, titl
     top.set_ylabel("CDN")
     top.set_title(title)
     top.legend(loc="upper left")
-    bottom.step(t, [max(100.0 * r["nu"], 1e-3) for r in rows], where="post", color="black")
+    bottom.step(t, [max(100.0 * r["nu"], 1e-3) for r in rows], where="pre", color="black")
     for share, name in ((1.0, "linear below 1 %"), (10.0, "nonlinear from 10 %")):
         bottom.axhline(share, color="grey", linewidth=0.8, linestyle=":")
         bottom.text(t[0] if t else 0.0, share, f" {name}", va="bottom", fontsize=8, color="grey")
