@@ -388,3 +388,17 @@ def test_killed_recorders_leave_readable_or_reindexable_bags_while_the_network_r
     recovered = info_counts(info)
     assert all(recovered[t] >= n for t, n in flushed.items()), (flushed, recovered)
     assert_consecutive_frames(killed)
+
+
+def test_the_demo_launch_records_every_step_from_step_0(start, tmp_path: Path) -> None:
+    """The recorder starts with the network: the bag holds every frame, every answer and every clock tick."""
+    bag = tmp_path / "bag"
+    steps = 1500
+    launch = start("ros2", "launch", "maglev_bringup", "demo.launch.yaml", "scenario:=ls20_german_high_80kmh",
+                   f"bag:={bag}", f"duration:={steps / 1000.0}")
+    assert launch.wait(timeout=300) == 0, launch.output
+    code, output = run_to_end("ros2", "bag", "info", str(bag), timeout=60)
+    assert code == 0, output
+    counts = info_counts(output)
+    assert counts["/maglev/sensors"] == steps and counts["/maglev/control/voltages"] == steps, counts
+    assert counts["/clock"] == steps // 10, counts

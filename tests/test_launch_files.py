@@ -46,3 +46,8 @@ def test_demo_launch_records_every_topic_in_lz4_chunks_as_an_observer() -> None:
     assert recorder.command[:len(OBSERVER_PREFIX)] == OBSERVER_PREFIX
     (zstd,) = launched_nodes("demo.launch.yaml", {**DEMO_ARGUMENTS, "bag_compression": "zstd"}, "recorder")
     assert ros_arguments(zstd)[-2:] == ["-p", "compression:=zstd"]
+
+
+def test_the_demo_container_reads_frames_once_the_recorder_reads_its_answers() -> None:
+    (container,) = launched_nodes("demo.launch.yaml", DEMO_ARGUMENTS, "pid_container")
+    assert ros_arguments(container) == ["-r", "__node:=pid_container", "-p", "wait_for_subscribers:=2"]

@@ -75,6 +75,31 @@ def test_param_set_tunes_a_running_pid_node(start, tmp_path: Path) -> None:
     prints("Double value is: 1234.5", "param", "get", node, "ki")
 
 
+def test_a_launched_network_names_every_control_point_and_param_set_reaches_one(start) -> None:
+    """Containers started by a launch file with ``name:``: each control point keeps its own node name."""
+    from maglev_sim.scenario import load_scenario
+    from maglev_sim.simulation import Simulation
+
+    scenario = load_scenario(LS20)
+    names = [p.name for p in Simulation(scenario.model, scenario.with_duration(0.01)).layout]
+    launch = start("ros2", "launch", "maglev_bringup", "network.launch.yaml", f"scenario:={LS20}", "duration:=600.0")
+    launch.wait_for_line(r"\[maglev\.simulator\]: .*lockstep")
+    expected = {f"/maglev/control/{name}" for name in names} | {"/pid_container_0", "/pid_container_1"}
+    seen: list[str] = []
+
+    def every_node_listed() -> bool:  # a graph verb may answer before discovery is complete: ask again
+        code, output = ros2("node", "list")
+        seen[:] = output.split()
+        return code == 0 and expected <= set(seen)
+
+    wait_until(every_node_listed, timeout=120, interval=1.0, message="every control point in `ros2 node list`")
+    assert seen.count("/pid_container_0") == 1, seen  # not one per hosted node
+    target = names[3]
+    prints("Set parameter successful", "param", "set", f"/maglev/control/{target}", "kp", "31000.0")
+    launch.wait_for_line(rf"\[maglev\.control\.{target}\]: gains changed: {{'kp': 31000.0}}")
+    assert "Publisher already registered" not in launch.output
+
+
 def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
     echo = start("ros2", "topic", "echo", "--csv", "/verbs/header", "std_msgs/msg/Header")
     pub = ros2("topic", "pub", "-t", "3", "-r", "20", "/verbs/header", "std_msgs/msg/Header",

@@ -3,7 +3,8 @@
 #   (foxglove:=true also serves the live topics on ws://127.0.0.1:8765 for Foxglove)
 # Simulator (lockstep), every PID node (one container process), the DN/CDN
 # monitor and a recorder of all topics. The simulator holds step 0 until the
-# monitor and the recorder read its vibration topics, and every node stops
+# monitor and the recorder read its vibration topics, the PID container until
+# the recorder reads its answers (the bag holds every step), and every node stops
 # when the simulator finishes. The observers (monitor, recorder, Foxglove
 # bridge) run at the lowest priority (nice 19) in the batch scheduling
 # policy with the shortest scheduler slice (maglev_common.observer): a woken
@@ -16,6 +17,7 @@
 launch:
 - arg: {name: scenario, default: hs77_demo_sections, description: "packaged scenario name or YAML path"}
 - arg: {name: bag, description: "output bag directory (must not exist)"}
+- arg: {name: duration, default: "0.0", description: "s of simulated time; 0 = the scenario's"}
 - arg: {name: window, default: "4.0", description: "monitor window, s"}
 - arg: {name: hop, default: "1.0", description: "monitor hop, s"}
 - arg: {name: foxglove, default: "false", description: "true = also serve the live topics to Foxglove (foxglove_bridge)"}
@@ -58,6 +60,9 @@ launch:
     exec: pid_container
     name: pid_container
     output: screen
+    param:
+    - name: wait_for_subscribers  # the simulator and the recorder on the answers, before the first frame
+      value: 2
 - node:
     pkg: maglev_sim
     exec: simulator
@@ -66,5 +71,6 @@ launch:
     on_exit: shutdown
     param:
     - {name: scenario, value: $(var scenario)}
+    - {name: duration, value: $(var duration)}
     - name: wait_for_subscribers  # monitor and recorder on the vibration, recorder on frames and clock
       value: [/maglev/body_accelerations:2, /maglev/magnet_forces:2, /maglev/sensors:2, /clock:1]

@@ -135,6 +135,32 @@ def run_nodes(
     return _stop.status
 
 
+#: remaps that name one node: the process's main node (e.g. a container launched with ``name:``)
+_NODE_NAME_REMAPS = ("__node:=", "__name:=")
+
+
+def without_node_name(args: Sequence[str]) -> list[str]:
+    """``args`` without the remaps of the node's name (``-r __node:=x``, ``--remap __name:=x``).
+
+    ``ros2 launch`` gives a node's ``name:`` as such a remap; applied to every
+    node of a side context, it would name each of them after the process's main
+    node (a container's 26 control points all ``pid_container_0``).
+    Everything else (parameter files, ``-p``, other remaps) still applies.
+    """
+    out: list[str] = []
+    skip = False
+    for k, arg in enumerate(args):
+        if skip:
+            skip = False
+            continue
+        following = args[k + 1] if k + 1 < len(args) else ""
+        if arg in ("-r", "--remap") and following.startswith(_NODE_NAME_REMAPS):
+            skip = True
+            continue
+        out.append(arg)
+    return out
+
+
 class SideContext:
     """Nodes in a ROS context, hence a DDS participant, of their own, spun on a thread of their own.
 
@@ -143,12 +169,14 @@ class SideContext:
     offered by the receiving participant to every reader it has, each checking whether it is
     matched: a PID container's 26 control-point nodes bring some 200 such readers (parameter and
     type-description services), which made that loop about 40 us of every frame's delivery.
-    The nodes here keep their names, parameters (the process's ``--ros-args`` apply) and services.
+    The nodes here keep their names, parameters (the process's ``--ros-args`` apply, but for the
+    main node's name: :func:`without_node_name`) and services.
     """
 
     def __init__(self) -> None:
         self.context = Context()
-        rclpy.init(args=_process_args, context=self.context, signal_handler_options=SignalHandlerOptions.NO)
+        rclpy.init(args=without_node_name(_process_args), context=self.context,
+                   signal_handler_options=SignalHandlerOptions.NO)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.nodes: list[Node] = []
         self._stopping = threading.Event()

@@ -50,3 +50,19 @@ def publish_until(received) -> None:
     finally:
         publisher_node.destroy_node()
         context.try_shutdown()
+
+
+def test_side_nodes_keep_their_own_names_when_the_process_is_renamed(monkeypatch) -> None:
+    """``ros2 launch`` names a container by ``-r __node:=...``: its side nodes must keep their own names."""
+    args = ["container", "--ros-args", "-r", "__node:=pid_container_0", "--remap", "__name:=x", "-r", "a:=b",
+            "-p", "kp:=5.0"]
+    assert runtime.without_node_name(args) == ["container", "--ros-args", "-r", "a:=b", "-p", "kp:=5.0"]
+    monkeypatch.setattr(runtime, "_process_args", args)
+    side = SideContext()
+    try:
+        node = Node("cp07_front_left", namespace="/maglev/control", context=side.context)
+        assert node.get_fully_qualified_name() == "/maglev/control/cp07_front_left"
+        assert node.declare_parameter("kp", 1.0).value == 5.0  # the rest of the arguments still apply
+        node.destroy_node()
+    finally:
+        side.close()

@@ -181,6 +181,9 @@ class PidContainer(Node):
             description="names of the hosted control points, or ['all']"))
         self.declare_parameter("partition", "0/1", ParameterDescriptor(
             description="'i/n': host the i-th of n equal contiguous slices of the chosen points"))
+        self.declare_parameter("wait_for_subscribers", 0, ParameterDescriptor(
+            description="readers the answers' topic must have matched before the first frame is read (a "
+                        "recorder started with the network then holds every answer from step 0)"))
         self.index, self.count = self._partition(str(self.get_parameter("partition").value))
         warm_up()  # the compiled law loaded before the first frame, which must not wait for it
         self.children: list[PidControllerNode] = []
@@ -191,8 +194,25 @@ class PidContainer(Node):
         self._writer = None  # answers' CDR template, once every hosted point has answered a frame
         self._batch = CountedPublisher(self.create_publisher(ControlVoltageBatch, topics.VOLTAGE_BATCH, CONTROL_LOOP))
         self.create_subscription(VehicleLayout, topics.LAYOUT, self._on_layout, LATCHED)
-        self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP, raw=True)
         self.get_logger().info(f"waiting for the vehicle layout on {topics.LAYOUT}")
+        self._readers_wanted = int(self.get_parameter("wait_for_subscribers").value)
+        if self._readers_wanted < 0:
+            raise StartupError(f"parameter 'wait_for_subscribers' must be >= 0, got {self._readers_wanted}")
+        self._readers_timer = self.create_timer(0.02, self._subscribe_when_read) if self._readers_wanted else None
+        if self._readers_timer is None:
+            self._subscribe_to_frames()
+
+    def _subscribe_when_read(self) -> None:
+        """Read frames once the answers' topic has its readers: the lockstep simulator holds step 0 till then."""
+        if self._batch.get_subscription_count() < self._readers_wanted:
+            return
+        self.destroy_timer(self._readers_timer)
+        self._readers_timer = None
+        self.get_logger().info(f"{self._readers_wanted} readers matched on {topics.VOLTAGE_BATCH}: reading frames")
+        self._subscribe_to_frames()
+
+    def _subscribe_to_frames(self) -> None:
+        self.create_subscription(SensorFrame, topics.SENSORS, self._on_frame, CONTROL_LOOP, raw=True)
 
     @staticmethod
     def _partition(text: str) -> tuple[int, int]:

@@ -340,12 +340,10 @@ def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ros2 run maglev_monitor calibrate", description=__doc__.split("\n\n")[0])
-    parser.add_argument("corpus", help="corpus YAML path or packaged corpus name (e.g. hs77)")
-    parser.add_argument("-o", "--output", required=True, type=Path, help="output folder (CSV, PNG, cache/)")
-    parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
-    parser.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
-    return parser
+    from .sweep import parallel_parser
+
+    return parallel_parser("calibrate", __doc__.split("\n\n")[0], "corpus",
+                           "corpus YAML path or packaged corpus name (e.g. hs77)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -539,13 +539,19 @@ def _save(fig, path: Path) -> Path:
 
 
 # ------------------------------------------------------------ command line
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="ros2 run maglev_monitor sweep", description=__doc__.split("\n\n")[0])
-    parser.add_argument("grid", help="grid YAML path or packaged grid name (e.g. hs77_harmonic)")
+def parallel_parser(command: str, description: str, subject: str, subject_help: str) -> argparse.ArgumentParser:
+    """The command line of a command that runs cases on local workers or a Dask cluster (sweep, calibrate)."""
+    parser = argparse.ArgumentParser(prog=f"ros2 run maglev_monitor {command}", description=description)
+    parser.add_argument(subject, help=subject_help)
     parser.add_argument("-o", "--output", required=True, type=Path, help="output folder (CSV, PNG, cache/)")
     parser.add_argument("--workers", type=int, default=None, help="local worker processes (default: CPU count)")
     parser.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://host:port)")
     return parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    return parallel_parser("sweep", __doc__.split("\n\n")[0], "grid",
+                           "grid YAML path or packaged grid name (e.g. hs77_harmonic)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
