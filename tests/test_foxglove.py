@@ -5,6 +5,8 @@ WebSocket client (no Foxglove code) subscribes to the sensor frames and the
 CDN. What it receives must be the simulator's own record, step for step,
 and the CDN statuses a ROS reader of the same monitor got, decoded from the
 CDR bytes with rclpy; the advertised schemas must carry their nested types.
+A second client connects after the run: the latched topics (layout, events,
+alarms) must reach it as they reached a ROS reader that listened throughout.
 """
 
 from __future__ import annotations
@@ -26,9 +28,9 @@ from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
 from maglev_common import topics
-from maglev_common.qos import MONITORING
+from maglev_common.qos import EVENT_LOG, LATCHED, MONITORING
 from maglev_monitor.config import load_config, with_timing
-from maglev_msgs.msg import CdnStatus, SensorFrame
+from maglev_msgs.msg import CdnAlarm, CdnStatus, SensorFrame, SimulationEvent, VehicleLayout
 
 pytestmark = pytest.mark.system
 
@@ -38,6 +40,8 @@ MESSAGE_HEADER = struct.Struct("<BIQ")  # opcode, subscription id, log time (ns)
 DURATION = 3.0  # s simulated: 3000 frames and several CDN updates
 WINDOW, HOP = 1.0, 0.25  # s, monitor timing short enough for several updates in DURATION
 WATCHED = (topics.SENSORS, topics.CDN_STATUS)
+LATCHED_TOPICS = {topics.LAYOUT: (VehicleLayout, LATCHED), topics.EVENTS: (SimulationEvent, EVENT_LOG),
+                  topics.CDN_ALARM: (CdnAlarm, EVENT_LOG)}
 
 
 @dataclass
@@ -105,6 +109,8 @@ class Relayed:
     series: dict[str, np.ndarray]
     steps: int
     wall_ns: tuple[int, int]
+    late: dict[str, list]  # latched topic -> what a client connecting after the run got
+    ros_latched: dict[str, list]  # ... what a ROS reader listening throughout got
 
 
 def final_stamp_ns(steps: int) -> int:
@@ -137,6 +143,7 @@ def relayed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Relayed]:
     processes: list[RosProcess] = []
     ros, client = RosTestNode(), None
     ros_statuses = ros.listen(CdnStatus, topics.CDN_STATUS, MONITORING)
+    ros_latched = {topic: ros.listen(cls, topic, qos) for topic, (cls, qos) in LATCHED_TOPICS.items()}
 
     def start(*command: str) -> RosProcess:
         processes.append(RosProcess(command))
@@ -176,6 +183,9 @@ def relayed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Relayed]:
         frames = [(t, deserialize_message(cdr, SensorFrame)) for t, cdr in client.received(1)]
         statuses = [deserialize_message(cdr, CdnStatus) for _t, cdr in client.received(2)]
         server_ops, channels = list(client.ops), client.channels()
+        ros_latched[topics.EVENTS].wait_for(lambda e: e.kind == SimulationEvent.RUN_FINISHED, timeout=30.0)
+        late, late_client = late_latched(url, {topic: inbox.snapshot() for topic, inbox in ros_latched.items()})
+        late_client.close()
     finally:
         if client is not None:
             client.close()
@@ -185,7 +195,23 @@ def relayed(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Relayed]:
             process.stop()
     with np.load(record) as npz:
         series = {key: npz[key] for key in npz.files}
-    yield Relayed(server_ops, channels, frames, statuses, ros_messages, series, steps, (started, finished))
+    yield Relayed(server_ops, channels, frames, statuses, ros_messages, series, steps, (started, finished),
+                  late, {topic: inbox.snapshot() for topic, inbox in ros_latched.items()})
+
+
+def late_latched(url: str, expected: dict[str, list]) -> tuple[dict[str, list], FoxgloveClient]:
+    """A client connecting now subscribes to the latched topics and gets as many messages as ``expected``."""
+    client = FoxgloveClient(url)
+    wanted = [topic for topic in LATCHED_TOPICS if expected[topic]]
+    wait_until(lambda: all(t in client.channels() for t in wanted), timeout=30.0,
+               message=f"the advertisement of {wanted}")
+    client.subscribe({sid: client.channels()[topic]["id"] for sid, topic in enumerate(wanted, start=11)})
+    wait_until(lambda: all(len(client.received(sid)) >= len(expected[topic])
+                           for sid, topic in enumerate(wanted, start=11)),
+               timeout=30.0, message="the latched messages at the late client")
+    late = {topic: [deserialize_message(cdr, LATCHED_TOPICS[topic][0]) for _t, cdr in client.received(sid)]
+            for sid, topic in enumerate(wanted, start=11)}
+    return late, client
 
 
 def test_server_speaks_the_sdk_protocol_with_full_ros2msg_schemas(relayed: Relayed) -> None:
@@ -226,6 +252,14 @@ def test_relayed_cdn_equals_what_a_ros_reader_of_the_monitor_got(relayed: Relaye
     ros_values = [[s.cdn, *s.component_dn] for s in relayed.ros_statuses]
     assert np.array_equal(np.asarray(relayed_values), np.asarray(ros_values), equal_nan=True)
 
+
+
+def test_a_client_connecting_late_gets_the_layout_the_events_and_the_held_alarms(relayed: Relayed) -> None:
+    assert relayed.ros_latched[topics.LAYOUT] and relayed.ros_latched[topics.EVENTS], relayed.ros_latched
+    for topic, messages in relayed.ros_latched.items():
+        assert relayed.late.get(topic, []) == messages, topic  # the same messages, in order, none repeated
+    layout = relayed.late[topics.LAYOUT][0]
+    assert layout.vehicle == "ls20" and len(layout.control_points) == len(relayed.series["gap"][0])
 
 
 def test_network_launch_with_foxglove_serves_the_run(start) -> None:

@@ -6,14 +6,23 @@ deserialized) and each message goes out unchanged on a ``cdr`` channel whose
 Lichtblick decode it. Topics are found by polling the graph, as the recorder
 does, so the bridge may start before or after the network, and each is
 subscribed with a QoS every publisher serves (latched topics stay latched).
+
+A latched topic (every publisher transient-local: the layout, the events,
+the alarms) keeps its last messages here, as many as its publishers keep,
+and a client that subscribes to it later gets them first, to itself alone:
+a viewer that connects in the middle of a run sees the layout, the events so
+far and the level each alarm source holds, as a late ROS reader would.
 """
 
 from __future__ import annotations
 
+import threading
 import time
+from collections import deque
 from collections.abc import Sequence
 
 import foxglove
+from foxglove.websocket import ChannelView, Client, ServerListener
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 
@@ -23,6 +32,35 @@ from maglev_common.counting import PublisherMatches
 from maglev_common.runtime import StartupError, run_nodes
 
 SUBSCRIPTION_DEPTH = 1000
+LATCHED_MOST = 1000  #: the most messages kept of one latched topic for late clients
+
+
+class LatchedHistory(ServerListener):
+    """The last messages of each latched topic, sent to each client that subscribes to it."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()  # the SDK calls on_subscribe from its own thread
+        self._kept: dict[str, tuple[foxglove.Channel, deque[tuple[bytes, int]]]] = {}
+
+    def keep(self, topic: str, channel: foxglove.Channel, depth: int) -> None:
+        with self._lock:
+            self._kept[topic] = (channel, deque(maxlen=max(1, min(depth, LATCHED_MOST))))
+
+    def log(self, topic: str, channel: foxglove.Channel, data: bytes, log_time: int) -> None:
+        """Send to every subscribed client and, for a latched topic, keep for the later ones."""
+        with self._lock:
+            kept = self._kept.get(topic)
+            if kept is not None:
+                kept[1].append((data, log_time))
+            channel.log(data, log_time=log_time)
+
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        with self._lock:
+            kept = self._kept.get(channel.topic)
+            if kept is None:
+                return
+            for data, log_time in kept[1]:
+                kept[0].log(data, log_time=log_time, sink_id=client.id)
 
 
 class FoxgloveBridge(Node):
@@ -41,8 +79,10 @@ class FoxgloveBridge(Node):
         self._matches = PublisherMatches(self.get_logger())
         self._skipped: set[str] = set()
         self._channels: list[foxglove.Channel] = []
+        self._history = LatchedHistory()
         try:
-            self._server = foxglove.start_server(name="maglev", host=host, port=port, message_backlog_size=backlog)
+            self._server = foxglove.start_server(name="maglev", host=host, port=port, message_backlog_size=backlog,
+                                                 server_listener=self._history)
         except Exception as error:  # the SDK raises its own error types for a taken port or a bad address
             raise StartupError(f"cannot listen on {host}:{port}: {error}") from None
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self._server.port} "
@@ -77,9 +117,12 @@ class FoxgloveBridge(Node):
         channel = foxglove.Channel(topic, schema=schema, message_encoding=live_view.MESSAGE_ENCODING)
         self._channels.append(channel)
         offered = [profile_dict(p.qos_profile) for p in publishers]
+        if offered and all(o["durability"] == "transient_local" for o in offered):
+            self._history.keep(topic, channel, max(o["depth"] for o in offered))
 
         def forward(data: bytes) -> None:
-            channel.log(data, log_time=live_view.log_time_ns(self._log_time, spec, data, time.time_ns()))
+            self._history.log(topic, channel, data,
+                              live_view.log_time_ns(self._log_time, spec, data, time.time_ns()))
 
         self._relayed[topic] = self.create_subscription(
             cls, topic, forward, matching_qos(offered, SUBSCRIPTION_DEPTH), raw=True)
