@@ -94,6 +94,9 @@ def test_a_launched_network_names_every_control_point_and_param_set_reaches_one(
 
     wait_until(every_node_listed, timeout=120, interval=1.0, message="every control point in `ros2 node list`")
     assert seen.count("/pid_container_0") == 1, seen  # not one per hosted node
+    listed = set(seen)
+    for _ in range(3):  # each call a fresh participant that must wait for the whole graph, not retried
+        assert succeeds("node", "list", "-c").split()[-1] == str(len(listed))
     target = names[3]
     prints("Set parameter successful", "param", "set", f"/maglev/control/{target}", "kp", "31000.0")
     launch.wait_for_line(rf"\[maglev\.control\.{target}\]: gains changed: {{'kp': 31000.0}}")

@@ -118,7 +118,7 @@ def test_short_waves_on_hybrid_magnets_warn_and_a_gain_below_the_bound_is_critic
     strong = case("harmonic", amplitude=0.005, wavelength=20.0, magnet_type="ems_pm")
     assert all(0.03 < w["nu"] < 0.1 for w in strong["rows"])  # material, below the forced class
     assert min(levels(strong)) >= 1 and max(levels(strong, OLD)) == 0  # the DN alone read 0.05
-    below = case("kp", kp_factor=0.95, level="low", seed=1)
+    below = case("kp", kp_factor=0.98, level="low", seed=1)  # the twin unstable, the vehicle holds (not in the corpus)
     assert not below["twin_stable"] and not below["vehicle_events"]
     assert all(truth_class(r) == "nonlinear" or truth_class(r) == "strong" for r in window_table([below]))
     assert min(levels(below)) == 2
