@@ -23,7 +23,7 @@ import pytest
 import websockets.exceptions
 import websockets.sync.client
 from network import LS20, containers, matched, simulator_command
-from rclpy.serialization import deserialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
@@ -206,9 +206,11 @@ def late_latched(url: str, expected: dict[str, list]) -> tuple[dict[str, list], 
     wait_until(lambda: all(t in client.channels() for t in wanted), timeout=30.0,
                message=f"the advertisement of {wanted}")
     client.subscribe({sid: client.channels()[topic]["id"] for sid, topic in enumerate(wanted, start=11)})
+    counts = {topic: len(expected[topic]) for topic in wanted}
     wait_until(lambda: all(len(client.received(sid)) >= len(expected[topic])
                            for sid, topic in enumerate(wanted, start=11)),
-               timeout=30.0, message="the latched messages at the late client")
+               timeout=30.0, message=lambda: f"the latched messages {counts} at the late client (got "
+               f"{[len(client.received(sid)) for sid in range(11, 11 + len(wanted))]} of {wanted})")
     late = {topic: [deserialize_message(cdr, LATCHED_TOPICS[topic][0]) for _t, cdr in client.received(sid)]
             for sid, topic in enumerate(wanted, start=11)}
     return late, client
@@ -256,8 +258,8 @@ def test_relayed_cdn_equals_what_a_ros_reader_of_the_monitor_got(relayed: Relaye
 
 def test_a_client_connecting_late_gets_the_layout_the_events_and_the_held_alarms(relayed: Relayed) -> None:
     assert relayed.ros_latched[topics.LAYOUT] and relayed.ros_latched[topics.EVENTS], relayed.ros_latched
-    for topic, messages in relayed.ros_latched.items():
-        assert relayed.late.get(topic, []) == messages, topic  # the same messages, in order, none repeated
+    for topic, messages in relayed.ros_latched.items():  # the same messages, in order, none repeated
+        assert [serialize_message(m) for m in relayed.late.get(topic, [])] == [serialize_message(m) for m in messages]
     layout = relayed.late[topics.LAYOUT][0]
     assert layout.vehicle == "ls20" and len(layout.control_points) == len(relayed.series["gap"][0])
 

@@ -8,9 +8,9 @@ does, so the bridge may start before or after the network, and each is
 subscribed with a QoS every publisher serves (latched topics stay latched).
 
 A latched topic (every publisher transient-local: the layout, the events,
-the alarms) keeps its last messages here, as many as its publishers keep,
-and a client that subscribes to it later gets them first, to itself alone:
-a viewer that connects in the middle of a run sees the layout, the events so
+the alarms) keeps its last messages here (up to ``LATCHED_MOST``: DDS
+discovery does not carry a writer's history depth), and a client that
+subscribes to it later gets them first, to itself alone: a viewer that connects in the middle of a run sees the layout, the events so
 far and the level each alarm source holds, as a late ROS reader would.
 """
 
@@ -42,9 +42,9 @@ class LatchedHistory(ServerListener):
         self._lock = threading.Lock()  # the SDK calls on_subscribe from its own thread
         self._kept: dict[str, tuple[foxglove.Channel, deque[tuple[bytes, int]]]] = {}
 
-    def keep(self, topic: str, channel: foxglove.Channel, depth: int) -> None:
+    def keep(self, topic: str, channel: foxglove.Channel) -> None:
         with self._lock:
-            self._kept[topic] = (channel, deque(maxlen=max(1, min(depth, LATCHED_MOST))))
+            self._kept[topic] = (channel, deque(maxlen=LATCHED_MOST))
 
     def log(self, topic: str, channel: foxglove.Channel, data: bytes, log_time: int) -> None:
         """Send to every subscribed client and, for a latched topic, keep for the later ones."""
@@ -118,7 +118,7 @@ class FoxgloveBridge(Node):
         self._channels.append(channel)
         offered = [profile_dict(p.qos_profile) for p in publishers]
         if offered and all(o["durability"] == "transient_local" for o in offered):
-            self._history.keep(topic, channel, max(o["depth"] for o in offered))
+            self._history.keep(topic, channel)
 
         def forward(data: bytes) -> None:
             self._history.log(topic, channel, data,

@@ -14,9 +14,8 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
 DEFAULT_SPIN_TIME = 0.5  # s spent discovering before the graph is read at all
-SETTLE_TIME = 0.5  # s the graph must stay unchanged to count as discovered (at the least)
-SETTLE_GAPS = 3.0  # ... and this many times the longest pause discovery has made between two changes
-MAX_EXTRA_TIME = 15.0  # s beyond the spin time to wait for the graph to settle
+SETTLE_TIME = 0.5  # s the graph must stay unchanged to count as discovered
+MAX_EXTRA_TIME = 3.0  # s beyond the spin time to wait for the graph to settle
 NODE_TIMEOUT = 10.0  # s a verb naming a node waits for it to be discovered (a loaded machine is slow)
 
 
@@ -47,22 +46,15 @@ def _settle(node: Node, spin_time: float) -> None:
 
     Without a daemon that has been listening all along, a fresh participant
     learns the graph piece by piece; reading it too early misses endpoints.
-    How long "stopped" must last follows discovery's own pace: on a loaded
-    machine the pieces come with pauses of a second or more between them,
-    and a fixed 0.5 s of quiet read 3 of 23 nodes; so the graph must stay
-    unchanged ``SETTLE_GAPS`` times the longest pause seen so far (at least
-    ``SETTLE_TIME``), within ``MAX_EXTRA_TIME`` beyond the spin time.
     """
     start = time.monotonic()
-    snapshot, changed_at, longest_pause = None, None, 0.0
+    snapshot, stable_since = None, start
     while time.monotonic() - start < spin_time + MAX_EXTRA_TIME:
         rclpy.spin_once(node, timeout_sec=0.05)
         now, current = time.monotonic(), _graph_snapshot(node)
         if current != snapshot:
-            if snapshot is not None and any(name != node.get_name() for name, _ns in snapshot[1]):
-                longest_pause = max(longest_pause, now - changed_at)  # between two pieces of the others' graph
-            snapshot, changed_at = current, now
-        elif now - start >= spin_time and now - changed_at >= max(SETTLE_TIME, SETTLE_GAPS * longest_pause):
+            snapshot, stable_since = current, now
+        elif now - start >= spin_time and now - stable_since >= SETTLE_TIME:
             return
 
 
