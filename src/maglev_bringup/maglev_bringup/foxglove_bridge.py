@@ -10,8 +10,9 @@ subscribed with a QoS every publisher serves (latched topics stay latched).
 A latched topic (every publisher transient-local: the layout, the events,
 the alarms) keeps its last messages here (up to ``LATCHED_MOST``: DDS
 discovery does not carry a writer's history depth), and a client that
-subscribes to it later gets them first, to itself alone: a viewer that connects in the middle of a run sees the layout, the events so
-far and the level each alarm source holds, as a late ROS reader would.
+subscribes to it later gets them first, to itself alone: a viewer that
+connects in the middle of a run sees the layout, the events so far and the
+level each alarm source holds, as a late ROS reader would.
 """
 
 from __future__ import annotations
