@@ -5,6 +5,7 @@ topics from --start-offset)."""
 from __future__ import annotations
 
 import re
+import signal
 from pathlib import Path
 
 import pytest
@@ -137,6 +138,13 @@ def test_service_list_call_and_node_info(heartbeat) -> None:
     assert "    /beat/set_parameters: rcl_interfaces/srv/SetParameters" in info
     assert ros2("node", "info", "/nobody")[0] == 1
 
+
+def test_service_call_ends_quietly_on_sigterm(start) -> None:
+    """A supervisor's SIGTERM while the call waits for its service: status 0 as on SIGINT, no traceback."""
+    caller = start("ros2", "service", "call", "/verbs/nobody", "maglev_bag_interfaces/srv/Pause")
+    caller.wait_for_line(r"^waiting for service to become available\.\.\.$")
+    assert caller.stop(signal.SIGTERM) == 0, caller.output
+    assert "Traceback" not in caller.output, caller.output
 
 def test_interface_show_prints_the_definition_with_nested_types() -> None:
     text = (REPO / "src" / "maglev_msgs" / "msg" / "ControlVoltage.msg").read_text()

@@ -10,9 +10,13 @@ import time
 import rclpy
 import yaml
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.node import Node
 
 from maglev_ros2.graph import DEFAULT_SPIN_TIME, graph_node, print_names_and_types, visible
 from maglev_ros2.values import set_message_fields
+
+RCLError = rclpy_implementation.RCLError  # what an rcl call raises once the context is shut down
 
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
@@ -71,25 +75,42 @@ def service_call(options: argparse.Namespace) -> int:
     except (AttributeError, TypeError) as error:
         print(f"Failed to populate field: {error}", file=sys.stderr)
         return 1
+    # SIGTERM ends the call as SIGINT does: quietly, status 0. rclpy's handlers turn both signals into a
+    # shutdown of the context, after which ros2cli's verbs (topic echo, hz, service call -r) leave their
+    # loop and return normally; a supervisor stopping a repeated call (launch, systemd) is no error.
     try:
         with graph_node(0.0) as node:
-            client = node.create_client(cls, options.service_name)
-            if not client.service_is_ready():
-                print("waiting for service to become available...", flush=True)
-                while rclpy.ok() and not client.wait_for_service(timeout_sec=0.5):
-                    pass
-            while rclpy.ok():
-                print(f"requester: making request: {request!r}\n", flush=True)
-                last_call = time.monotonic()
-                future = client.call_async(request)
-                rclpy.spin_until_future_complete(node, future)
-                if future.result() is None:
-                    print(f"Exception while calling service: {future.exception()!r}", file=sys.stderr)
-                    return 1
-                print(f"response:\n{future.result()!r}\n", flush=True)
-                if options.rate is None:
-                    break
-                time.sleep(max(0.0, last_call + 1.0 / options.rate - time.monotonic()))  # the call rate
+            try:
+                return _call(node, cls, request, options)
+            except RCLError:
+                if node.context.ok():
+                    raise
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    return 0
+
+
+def _call(node: Node, cls: type, request: object, options: argparse.Namespace) -> int:
+    """Wait for the service, call it (at ``--rate``); 0 also when a signal shut the context down meanwhile."""
+    client = node.create_client(cls, options.service_name)
+    if not client.service_is_ready():
+        print("waiting for service to become available...", flush=True)
+        while rclpy.ok() and not client.wait_for_service(timeout_sec=0.5):
+            pass
+    while rclpy.ok():
+        print(f"requester: making request: {request!r}\n", flush=True)
+        last_call = time.monotonic()
+        future = client.call_async(request)
+        rclpy.spin_until_future_complete(node, future)
+        if not future.done() and not rclpy.ok():
+            return 0  # interrupted while waiting for the response
+        if future.result() is None:
+            print(f"Exception while calling service: {future.exception()!r}", file=sys.stderr)
+            return 1
+        print(f"response:\n{future.result()!r}\n", flush=True)
+        if options.rate is None:
+            break
+        next_call = last_call + 1.0 / options.rate
+        while rclpy.ok() and time.monotonic() < next_call:  # slices: a signal ends a long period at once
+            time.sleep(min(0.05, max(0.0, next_call - time.monotonic())))
     return 0
