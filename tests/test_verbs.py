@@ -76,6 +76,13 @@ def test_param_set_tunes_a_running_pid_node(start, tmp_path: Path) -> None:
     prints("Double value is: 1234.5", "param", "get", node, "ki")
 
 
+def test_param_load_of_a_dump_skips_its_read_only_parameters(heartbeat, tmp_path: Path) -> None:
+    """A dump holds start_type_description_service, which a running node refuses: load skips it, saying so."""
+    succeeds("param", "dump", "/beat", "--output-dir", str(tmp_path))
+    lines = succeeds("param", "load", "/beat", str(tmp_path / "beat.yaml")).splitlines()
+    assert "Skipping read-only parameter(s), which only a node's start sets: start_type_description_service" in lines
+    assert "Set parameter rate successful" in lines and "Set parameter use_sim_time successful" in lines
+
 def test_a_launched_network_names_every_control_point_and_param_set_reaches_one(start) -> None:
     """Containers started by a launch file with ``name:``: each control point keeps its own node name."""
     from maglev_sim.scenario import load_scenario

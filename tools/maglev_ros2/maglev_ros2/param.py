@@ -240,6 +240,17 @@ def file_parameters(document: Any, target: str, use_wildcard: bool = True) -> di
     return values
 
 
+def _read_only(node: Node, target: str, names: list[str]) -> list[str]:
+    """Those of ``names`` that ``target`` declared read-only: a dump holds them (such as
+    ``start_type_description_service``), but a running node refuses every change to them."""
+    declared = sorted(set(_names(node, target)) & set(names))  # rclcpp describes nothing if one is undeclared
+    if not declared:
+        return []
+    described = call(node, DescribeParameters, f"{target}/describe_parameters",
+                     DescribeParameters.Request(names=declared)).descriptors
+    return sorted(d.name for d in described if d.read_only)
+
+
 def param_load(node: Node, options: argparse.Namespace) -> int:
     target = _require_node(node, options.node_name)
     try:
@@ -247,6 +258,10 @@ def param_load(node: Node, options: argparse.Namespace) -> int:
     except (OSError, yaml.YAMLError) as error:
         raise ParamError(f"cannot read {options.parameter_file}: {error}") from None
     values = file_parameters(document, target, not options.no_use_wildcard)
+    read_only = _read_only(node, target, list(values))
+    if read_only:
+        print(f"Skipping read-only parameter(s), which only a node's start sets: {', '.join(read_only)}")
+        values = {name: value for name, value in values.items() if name not in read_only}
     try:
         parameters = [RclpyParameter(name, value=value).to_parameter_msg() for name, value in values.items()]
     except TypeError as error:
