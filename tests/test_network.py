@@ -321,7 +321,8 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     # The simulator holds frame 0 until the listener is matched: a slow machine can lose levitation
     # within a second of the start, and its ERROR report must reach the listener all the same.
     simulator = start(*simulator_command(str(smooth), 60.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}",
-                                         f"wait_for_subscribers:=['{topics.DIAGNOSTICS}:1']"))
+                                         f"wait_for_subscribers:=['{topics.DIAGNOSTICS}:1']",
+                                         "realtime_policy:=warn"))
     others = ",".join(p.name for p in layout if p.id != late_point.id)
     start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
     line = simulator.wait_for_line(r"real-time capacity: .*")
@@ -351,5 +352,50 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
         assert short_of_rate, f"{status.message} with {values['late_last_second']} late on a machine that can keep it"
     else:
         assert status.level == status.WARN, status.message
-        assert "of voltages late over the last second at 1000 Hz" in status.message, status.message
+        assert ("of voltages late over the last second at 1000 Hz" in status.message
+                or status.message.startswith("real time lost at t = ")), status.message  # the policy's warning
     assert simulator.stop(signal.SIGINT) == 0
+
+
+@pytest.mark.parametrize("policy", ["lockstep", "stop"])
+def test_real_time_falls_back_to_lockstep_or_stops_cleanly_once_voltages_are_late(start, ros: RosTestNode,
+                                                                                   tmp_path: Path, policy: str) -> None:
+    """One control point never answers in real time: past the late limit the policy acts, said on the event topic.
+
+    The silent point makes 1 voltage in 20 late from the first real-time step on, whatever the machine;
+    a limit of 4 % over 0.1 s is passed 0.1 s into real time, well before the point's 2 s timeout.
+    """
+    smooth = tmp_path / "ls20_smooth.yaml"
+    smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 3.0\n")
+    scenario = load_scenario(str(smooth))
+    layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
+    silent = layout[-1]
+    controller = make_controllers(layout, scenario.gains)[silent.id]
+    voltages = ros.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
+
+    def respond(frame: SensorFrame) -> None:  # the silent point answers the lockstep start only
+        if frame.step < CALIBRATION:
+            values = (frame.gap, frame.gap_rate, frame.acceleration, frame.current)
+            voltages.publish(ControlVoltage(header=frame.header, control_point_id=silent.id, step=frame.step,
+                                            voltage=controller.update(*(float(v[silent.id]) for v in values))))
+
+    ros.node.create_subscription(SensorFrame, topics.SENSORS, respond, CONTROL_LOOP)
+    events = ros.listen(SimulationEvent, topics.EVENTS, EVENT_LOG)
+    simulator = start(*simulator_command(str(smooth), 3.0, "mode:=realtime", f"calibration_steps:={CALIBRATION}",
+                                         f"realtime_policy:={policy}", "realtime_late_limit:=0.04",
+                                         "realtime_window:=0.1", f"wait_for_subscribers:=['{topics.EVENTS}:1']"))
+    matched(ros, topics.SENSORS)
+    others = ",".join(p.name for p in layout if p.id != silent.id)
+    start("ros2", "run", "maglev_control", "pid_container", "--ros-args", "-p", f"control_points:=[{others}]")
+    behind = events.wait_for(lambda e: e.kind == SimulationEvent.REALTIME_BEHIND, timeout=60)
+    assert behind.step >= CALIBRATION and "of the voltages late over the last 0.1 s (limit 4%" in behind.text
+    assert f"(realtime_policy {policy})" in behind.text, behind.text
+    finished = events.wait_for(lambda e: e.kind == SimulationEvent.RUN_FINISHED, timeout=120)
+    contact = [e for e in events.snapshot() if e.kind == SimulationEvent.CONTACT]
+    assert not contact, contact
+    if policy == "stop":
+        assert simulator.wait(timeout=60) == 1 and finished.text.startswith("stopped: real time lost")
+    else:  # lockstep from then on: the silent point times out to its standby, the run reaches its end
+        assert simulator.wait(timeout=120) == 0 and finished.text.startswith("duration reached: 3000 steps")
+        assert any(e.kind == SimulationEvent.CONTROLLER_TIMEOUT and e.control_point_id == silent.id
+                   for e in events.snapshot())

@@ -76,6 +76,7 @@ from maglev_msgs.msg import (
     VehicleLayout,
 )
 from maglev_sim.batching import Batch, SampleBatcher
+from maglev_sim.realtime_guard import POLICIES, RealtimeGuard
 from maglev_sim.replies import ReplyBook
 from maglev_sim.replies import warm_up as warm_up_replies
 from maglev_sim.scenario import Scenario, load_scenario
@@ -132,6 +133,10 @@ class SimulatorNode(Node):
         self.n_steps = int(round(self.scenario.settings.duration / self.sim.control_period))
         # Real time starts in lockstep: step 0 waits for every controller, the next ones measure the machine.
         self.calibration_steps = self._positive_int("calibration_steps") if self.mode == "realtime" else 1
+        self.realtime_policy = self._choice("realtime_policy", POLICIES)
+        self.realtime_guard = self._realtime_guard()
+        self.realtime_timer = None
+        self.realtime_lost = ""  # what the guard said, once it fired
         self.standby = make_bank(self.sim.layout, self.scenario.gains)
         self.book = ReplyBook(self.sim.n_cp, self.sim.nominal_voltage)
         warm_up_replies()  # the first answer must not wait for the compiler
@@ -189,6 +194,13 @@ class SimulatorNode(Node):
             description="Hz of sim time at which /clock is published (> 0, at most the control rate)"))
         declare("calibration_steps", 200, ParameterDescriptor(
             description="realtime: lockstep steps at the start that measure whether the machine keeps the rate"))
+        declare("realtime_policy", "lockstep", ParameterDescriptor(
+            description="realtime: what to do once the late voltages pass realtime_late_limit: warn | lockstep "
+                        "(every later step waits for its answers) | stop (end the run cleanly)"))
+        declare("realtime_late_limit", 0.1, ParameterDescriptor(
+            description="realtime: share of late voltages over realtime_window at which the policy acts (0-1)"))
+        declare("realtime_window", 0.2, ParameterDescriptor(
+            description="realtime: s of simulated time over which the late voltages are counted"))
         declare("progress_period", 2.0, ParameterDescriptor(description="s of simulated time between progress logs"))
         declare("wait_for_subscribers", [""], ParameterDescriptor(
             description="'topic:count' entries: hold frame 0 until each topic has that many matched readers "
@@ -223,6 +235,16 @@ class SimulatorNode(Node):
             return scenario.with_duration(duration) if duration != 0.0 else scenario
         except (ConfigError, ValueError, OSError) as error:
             raise StartupError(f"scenario '{name}': {error}") from None
+
+    def _realtime_guard(self) -> RealtimeGuard:
+        window = float(self.get_parameter("realtime_window").value)
+        limit = float(self.get_parameter("realtime_late_limit").value)
+        steps = int(round(window / self.sim.control_period))
+        if steps < 1:
+            raise StartupError(f"parameter 'realtime_window' must hold at least one control period, got {window}")
+        if not 0.0 < limit < 1.0:
+            raise StartupError(f"parameter 'realtime_late_limit' must be between 0 and 1 (a share), got {limit}")
+        return RealtimeGuard(steps, limit, self.sim.n_cp)
 
     def _choice(self, name: str, choices: Sequence[str]) -> str:
         value = str(self.get_parameter(name).value)
@@ -472,7 +494,7 @@ class SimulatorNode(Node):
         if step == self.calibration_steps:
             if step > CALIBRATION_SKIP:
                 self._report_capacity(now)
-            create_timer(self, self.sim.control_period, self._realtime_tick)
+            self.realtime_timer = create_timer(self, self.sim.control_period, self._realtime_tick)
 
     def _report_capacity(self, now: float) -> None:
         """Say in one line whether the lockstep speed of this network leaves room for the real-time rate."""
@@ -548,6 +570,7 @@ class SimulatorNode(Node):
         if self.prepared:
             self.prepared = False
             self._send_frame()
+            self.realtime_guard.update(0)
             return
         late = ~(self.book.answered | self.faulted)
         self.book.counts["late"] += int(late.sum())
@@ -555,8 +578,32 @@ class SimulatorNode(Node):
             self.get_parameter("controller_timeout").value))
         self._fault(np.flatnonzero(silent), float(self.get_parameter("controller_timeout").value))
         self._step()
+        if self.realtime_guard.update(int(late.sum())) and not self.finished:
+            self._realtime_behind()
         if time.monotonic() - self.diagnostics_wall >= DIAGNOSTICS_PERIOD:  # late: say so even if timers lag
             self._publish_diagnostics()
+
+    def _realtime_behind(self) -> None:
+        """The machine fell behind the rate: act by ``realtime_policy`` before the vehicle is lost."""
+        guard = self.realtime_guard
+        action = {"warn": "warning only (realtime_policy warn)",
+                  "lockstep": "every later step waits for its answers (realtime_policy lockstep)",
+                  "stop": "the run stops (realtime_policy stop)"}[self.realtime_policy]
+        self.realtime_lost = (
+            f"real time lost at t = {self.sim.time:.3f} s: {guard.share:.1%} of the voltages late over the last "
+            f"{guard.window * self.sim.control_period:g} s (limit {guard.limit:.0%}; real-time factor "
+            f"{self.real_time_factor():.2f}): {action}")
+        self.get_logger().warning(self.realtime_lost)
+        self._event(SimulationEvent.REALTIME_BEHIND, self.realtime_lost)
+        self._publish_diagnostics()
+        if self.realtime_policy == "lockstep":
+            self.mode = "lockstep"  # the watchdog re-sends and faults from now on, as in any lockstep run
+            self.destroy_timer(self.realtime_timer)
+            self.realtime_timer = None
+            if self._all_in() and not self._guideway_waiting():
+                self._step()
+        elif self.realtime_policy == "stop":
+            self._finish("stopped: real time lost", status=1)
 
     def _prepare_next(self) -> None:
         """Real time, every answer in before the period ends: integrate now and hold the next frame for the tick.
@@ -620,11 +667,14 @@ class SimulatorNode(Node):
             level, message = DiagnosticStatus.ERROR, "control points on standby: " + ", ".join(faulted)
         elif self.book.counts["rejected_nan"] or self.book.counts["rejected_unknown"]:
             level, message = DiagnosticStatus.WARN, "rejected voltage messages"
+        elif self.realtime_lost:
+            level, message = DiagnosticStatus.WARN, self.realtime_lost
         elif late_share > LATE_WARNING:
             level, message = DiagnosticStatus.WARN, (
                 f"{late_share:.1%} of voltages late over the last second at {1.0 / self.sim.control_period:g} Hz "
                 f"(real-time factor {self.real_time_factor():.2f}): this machine does not keep the rate")
-        values = {"mode": self.mode, "step": self.sim.step, "sim_time": f"{self.sim.time:.6f}",
+        values = {"mode": self.mode, "realtime_policy": self.realtime_policy, "step": self.sim.step,
+                  "sim_time": f"{self.sim.time:.6f}",
                   "real_time_factor": f"{self.real_time_factor():.4f}", "faulted": ",".join(faulted),
                   "control_rate_hz": f"{1.0 / self.sim.control_period:g}", "late_last_second": f"{late_share:.4f}",
                   "late_since_step": late_since_step,
