@@ -153,6 +153,22 @@ def test_service_call_ends_quietly_on_sigterm(start) -> None:
     assert caller.stop(signal.SIGTERM) == 0, caller.output
     assert "Traceback" not in caller.output, caller.output
 
+def test_node_list_prints_a_shared_name_once_per_node_and_warns(start) -> None:
+    """Two processes run a node called /twin: both are listed, and the operator is warned."""
+    for _ in range(2):
+        twin = start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=twin")
+        twin.wait_for_line("publishing")
+    seen: list[str] = []
+
+    def both_listed() -> bool:  # a fresh participant may not have discovered both yet: ask again
+        code, output = ros2("node", "list")
+        seen[:] = output.splitlines()
+        return code == 0 and seen.count("/twin") == 2
+
+    wait_until(both_listed, timeout=60, interval=0.5, message=lambda: f"/twin twice in `ros2 node list`: {seen}")
+    assert ("WARNING: Be aware that there are nodes in the graph that share an exact name, which can have "
+            "unintended side effects.") in seen
+
 def test_interface_show_prints_the_definition_with_nested_types() -> None:
     text = (REPO / "src" / "maglev_msgs" / "msg" / "ControlVoltage.msg").read_text()
     lines = succeeds("interface", "show", "maglev_msgs/msg/ControlVoltage").splitlines()
