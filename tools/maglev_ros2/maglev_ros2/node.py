@@ -37,15 +37,23 @@ def full_name(name: str, namespace: str) -> str:
     return f"{namespace.rstrip('/')}/{name}"
 
 
+SHARED_NAME_WARNING = ("WARNING: Be aware that there are nodes in the graph that share an exact name, which can "
+                       "have unintended side effects.")  # ros2node's text
+
+
 def node_list(options: argparse.Namespace) -> int:
+    """One line per node, as ros2node: two nodes sharing a name are both listed, with a warning, since
+    services and parameters addressed by that name reach either of them."""
     with graph_node(options.spin_time) as node:
-        names = sorted({full_name(n, ns) for n, ns in node.get_node_names_and_namespaces()
-                        if not is_own(node, n) and (options.all or not n.startswith("_"))})
+        names = sorted(full_name(n, ns) for n, ns in node.get_node_names_and_namespaces()
+                       if not is_own(node, n) and (options.all or not n.startswith("_")))
     if options.count_nodes:
         print(len(names))
-    else:
-        for name in names:
-            print(name)
+        return 0
+    if len(set(names)) < len(names):
+        print(SHARED_NAME_WARNING, file=sys.stderr, flush=True)
+    for name in names:
+        print(name)
     return 0
 
 
