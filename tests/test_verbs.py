@@ -124,6 +124,20 @@ def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
     assert code == 1 and "Failed to populate field" in output and "no field 'frame'" in output, output
 
 
+def test_topic_hz_says_no_new_messages_once_the_publisher_stopped(start) -> None:
+    """The last average must not outlive the publisher: a second without messages reads "no new messages"."""
+    pulse = start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=pulse", "-p", "rate:=20.0")
+    pulse.wait_for_line("publishing")
+    hz = start("ros2", "topic", "hz", "/pulse/heartbeat")
+    hz.wait_for_line(r"^average rate: ")
+    pulse.stop()
+    stopped = len(hz.lines)
+    # Only messages already queued (QoS depth 10) can still arrive: a few reports later the rate must be gone.
+    wait_until(lambda: "no new messages" in hz.lines[stopped:] or
+               sum(line.startswith("average rate: ") for line in hz.lines[stopped:]) > 12,
+               timeout=10, progress=lambda: len(hz.lines), message=lambda: hz.output)
+    assert "no new messages" in hz.lines[stopped:], hz.output
+
 def test_service_list_call_and_node_info(heartbeat) -> None:
     wanted = "/beat/get_parameters [rcl_interfaces/srv/GetParameters]"
     # a one-shot listing shows what discovery found so far (ros2cli without its daemon likewise)

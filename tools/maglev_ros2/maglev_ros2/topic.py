@@ -177,26 +177,32 @@ def _hz_report(stamps: deque[float]) -> str:
 
 
 def topic_hz(options: argparse.Namespace) -> int:
+    """The average rate over the window, once a second; "no new messages" for a second without any, as
+    rostopic did: the window's old average would look like a live publisher that has in fact stopped."""
     stamps: deque[float] = deque(maxlen=options.window)
+    arrived = 0  # messages in all (the window forgets its oldest)
+
+    def on_message(_raw: bytes) -> None:
+        nonlocal arrived
+        stamps.append(time.monotonic())
+        arrived += 1
+
     try:
         with graph_node(options.spin_time) as node:
             types = wait_for_topic(node, options.topic_name, 5.0)
             if not types:
                 print(f"WARNING: topic [{options.topic_name}] does not appear to be published yet", file=sys.stderr)
                 return 1
-            node.create_subscription(
-                message_class(types[0]),
-                options.topic_name,
-                lambda _raw: stamps.append(time.monotonic()),
-                compatible_qos(node, options.topic_name),
-                raw=True,
-            )
-            next_report = time.monotonic() + 1.0
+            node.create_subscription(message_class(types[0]), options.topic_name, on_message,
+                                     compatible_qos(node, options.topic_name), raw=True)
+            next_report, reported = time.monotonic() + 1.0, 0
             while rclpy.ok():
                 rclpy.spin_once(node, timeout_sec=0.05)
                 if time.monotonic() >= next_report:
                     next_report += 1.0
-                    print(_hz_report(stamps) if len(stamps) > 1 else "no new messages", flush=True)
+                    fresh = arrived > reported and len(stamps) > 1
+                    print(_hz_report(stamps) if fresh else "no new messages", flush=True)
+                    reported = arrived
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     return 0
