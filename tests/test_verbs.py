@@ -124,6 +124,13 @@ def test_topic_pub_waits_for_the_subscriber_and_echo_prints_csv(start) -> None:
     assert code == 1 and "Failed to populate field" in output and "no field 'frame'" in output, output
 
 
+def test_topic_echo_of_a_topic_with_another_type_fails_naming_both(start) -> None:
+    """DDS never matches endpoints of different types: echo says so instead of waiting in silence."""
+    start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=other").wait_for_line("publishing")
+    code, output = ros2("topic", "echo", "/other/heartbeat", "std_msgs/msg/Header")
+    assert code == 1 and ("Cannot echo topic '/other/heartbeat' as type 'std_msgs/msg/Header', as it has another "
+                          "type: [std_msgs/msg/String]") in output.splitlines(), output
+
 def test_topic_hz_says_no_new_messages_once_the_publisher_stopped(start) -> None:
     """The last average must not outlive the publisher: a second without messages reads "no new messages"."""
     pulse = start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=pulse", "-p", "rate:=20.0")

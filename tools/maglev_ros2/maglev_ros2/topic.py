@@ -11,6 +11,7 @@ from collections import deque
 import rclpy
 import yaml
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
@@ -28,6 +29,8 @@ from maglev_ros2.graph import (
 )
 from maglev_ros2.pub import add_pub
 from maglev_ros2.values import message_to_csv
+
+RCLError = rclpy_implementation.RCLError  # what an rcl call raises once the context is shut down
 
 
 def add_arguments(verbs: argparse._SubParsersAction) -> None:
@@ -113,6 +116,22 @@ def _resolve_type(node: Node, topic: str, given: str | None, timeout: float) -> 
     return message_class(types[0])
 
 
+def _type_name(cls: type) -> str:
+    """``pkg/msg/Type`` of a message class (its module is ``pkg.msg._type``)."""
+    package, kind = cls.__module__.split(".")[:2]
+    return f"{package}/{kind}/{cls.__name__}"
+
+
+def _type_mismatch(node: Node, topic: str, wanted: str) -> str | None:
+    """Why ``topic`` cannot be echoed as ``wanted``: its other endpoints all have another type, and DDS
+    never matches endpoints of different types, so the echo would wait in silence for ever."""
+    endpoints = [*node.get_publishers_info_by_topic(topic), *node.get_subscriptions_info_by_topic(topic)]
+    types = sorted({e.topic_type for e in endpoints if not is_own(node, e.node_name)})
+    if not types or wanted in types:
+        return None
+    return f"Cannot echo topic '{topic}' as type '{wanted}', as it has another type: [{', '.join(types)}]"
+
+
 def _select_field(message: object, path: str | None) -> object:
     for part in path.split(".") if path else []:
         message = getattr(message, part)
@@ -154,12 +173,25 @@ def topic_echo(options: argparse.Namespace) -> int:
                 sys.stdout.write(text + "---\n")
                 sys.stdout.flush()
 
-            node.create_subscription(cls, options.topic_name, show, _echo_qos(node, options))
+            def mismatch() -> str | None:
+                """None while the given type fits the graph (or has brought a message)."""
+                checked = options.message_type and not received
+                return _type_mismatch(node, options.topic_name, _type_name(cls)) if checked else None
+
+            if (mismatched := mismatch()) is None:
+                node.create_subscription(cls, options.topic_name, show, _echo_qos(node, options))
             deadline = time.monotonic() + options.timeout if options.timeout else math.inf
-            while rclpy.ok() and not (options.once and received) and time.monotonic() < deadline:
+            while mismatched is None and rclpy.ok() and not (options.once and received) and time.monotonic() < deadline:
                 rclpy.spin_once(node, timeout_sec=0.1)
+                mismatched = mismatch()  # endpoints discovered later count too: a fresh participant learns piecewise
+            if mismatched is not None:
+                print(mismatched, file=sys.stderr)
+                return 1
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:  # a graph query under a signal's shutdown of the context: ended as by the signal
+        if rclpy.ok():
+            raise
     except ValueError as error:
         print(error, file=sys.stderr)
         return 1
