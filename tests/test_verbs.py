@@ -83,6 +83,12 @@ def test_param_load_of_a_dump_skips_its_read_only_parameters(heartbeat, tmp_path
     assert "Skipping read-only parameter(s), which only a node's start sets: start_type_description_service" in lines
     assert "Set parameter rate successful" in lines and "Set parameter use_sim_time successful" in lines
 
+def test_param_set_of_a_wrong_type_names_both_types(heartbeat) -> None:
+    """rclpy's refusal numbers the types ("expected '3' got '4'"): the operator reads their names."""
+    code, output = ros2("param", "set", "/beat", "rate", "fast")
+    assert code == 1, output
+    assert "Setting parameter failed: Wrong parameter type, expected type 'double', got 'string'" in output.splitlines()
+
 def test_a_launched_network_names_every_control_point_and_param_set_reaches_one(start) -> None:
     """Containers started by a launch file with ``name:``: each control point keeps its own node name."""
     from maglev_sim.scenario import load_scenario

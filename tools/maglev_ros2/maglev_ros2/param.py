@@ -8,6 +8,7 @@ next step, or refuses it with the reason, which ``set`` prints.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -38,6 +39,10 @@ TYPE_NAMES = {
     ParameterType.PARAMETER_INTEGER_ARRAY: "integer array", ParameterType.PARAMETER_DOUBLE_ARRAY: "double array",
     ParameterType.PARAMETER_STRING_ARRAY: "string array", ParameterType.PARAMETER_NOT_SET: "not set",
 }
+
+# rclpy refuses a value of the wrong type naming both types by their ParameterType number (an IntEnum in an
+# f-string): "expected '3' got '4'"; older releases wrote "expected 'Type.DOUBLE' got 'Type.STRING'".
+_WRONG_TYPE = re.compile(r"expected '(?:Type\.)?(\w+)' got '(?:Type\.)?(\w+)'")
 
 
 class ParamError(RuntimeError):
@@ -168,6 +173,20 @@ def set_parameters(node: Node, target: str, parameters: list[Parameter]) -> list
                      SetParameters.Request(parameters=parameters)).results)
 
 
+def _type_name(code: str) -> str:
+    """A ParameterType as ``ros2 param describe`` names it, from its number or its rclpy enum name."""
+    if code.isdigit():
+        return TYPE_NAMES.get(int(code), code)
+    member = RclpyParameter.Type.__members__.get(code)
+    return TYPE_NAMES.get(member.value, code) if member is not None else code
+
+
+def readable_reason(reason: str) -> str:
+    """A node's refusal with type names where rclpy put numbers: "expected '3' got '4'" tells an operator
+    nothing, "expected type 'double', got 'string'" does."""
+    return _WRONG_TYPE.sub(lambda m: f"expected type '{_type_name(m[1])}', got '{_type_name(m[2])}'", reason)
+
+
 def param_set(node: Node, options: argparse.Namespace) -> int:
     pairs = options.params_and_values
     if len(pairs) % 2:
@@ -180,7 +199,7 @@ def param_set(node: Node, options: argparse.Namespace) -> int:
     for (name, _text), result in zip(named, set_parameters(node, target, parameters), strict=True):
         message = "Set parameter successful" if result.successful else "Setting parameter failed"
         if result.reason:
-            message += f": {result.reason}"
+            message += f": {readable_reason(result.reason)}"
         print(f"{name}: {message}" if len(named) > 1 else message,
               file=sys.stdout if result.successful else sys.stderr)
         failed |= not result.successful
@@ -270,7 +289,7 @@ def param_load(node: Node, options: argparse.Namespace) -> int:
     for parameter, result in zip(parameters, set_parameters(node, target, parameters), strict=True):
         message = f"Set parameter {parameter.name} " + ("successful" if result.successful else "failed")
         if result.reason:
-            message += f": {result.reason}"
+            message += f": {readable_reason(result.reason)}"
         print(message)
         failed |= not result.successful
     return 1 if failed else 0
