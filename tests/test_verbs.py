@@ -83,11 +83,13 @@ def test_param_load_of_a_dump_skips_its_read_only_parameters(heartbeat, tmp_path
     assert "Skipping read-only parameter(s), which only a node's start sets: start_type_description_service" in lines
     assert "Set parameter rate successful" in lines and "Set parameter use_sim_time successful" in lines
 
+
 def test_param_set_of_a_wrong_type_names_both_types(heartbeat) -> None:
     """rclpy's refusal numbers the types ("expected '3' got '4'"): the operator reads their names."""
     code, output = ros2("param", "set", "/beat", "rate", "fast")
     assert code == 1, output
     assert "Setting parameter failed: Wrong parameter type, expected type 'double', got 'string'" in output.splitlines()
+
 
 def test_a_launched_network_names_every_control_point_and_param_set_reaches_one(start) -> None:
     """Containers started by a launch file with ``name:``: each control point keeps its own node name."""
@@ -137,6 +139,7 @@ def test_topic_echo_of_a_topic_with_another_type_fails_naming_both(start) -> Non
     assert code == 1 and ("Cannot echo topic '/other/heartbeat' as type 'std_msgs/msg/Header', as it has another "
                           "type: [std_msgs/msg/String]") in output.splitlines(), output
 
+
 def test_topic_hz_says_no_new_messages_once_the_publisher_stopped(start) -> None:
     """The last average must not outlive the publisher: a second without messages reads "no new messages"."""
     pulse = start("ros2", "run", "maglev_common", "heartbeat", "--ros-args", "-r", "__node:=pulse", "-p", "rate:=20.0")
@@ -150,6 +153,7 @@ def test_topic_hz_says_no_new_messages_once_the_publisher_stopped(start) -> None
                sum(line.startswith("average rate: ") for line in hz.lines[stopped:]) > 12,
                timeout=10, progress=lambda: len(hz.lines), message=lambda: hz.output)
     assert "no new messages" in hz.lines[stopped:], hz.output
+
 
 def test_service_list_call_and_node_info(heartbeat) -> None:
     wanted = "/beat/get_parameters [rcl_interfaces/srv/GetParameters]"
@@ -180,6 +184,7 @@ def test_service_call_ends_quietly_on_sigterm(start) -> None:
     assert caller.stop(signal.SIGTERM) == 0, caller.output
     assert "Traceback" not in caller.output, caller.output
 
+
 def test_node_list_prints_a_shared_name_once_per_node_and_warns(start) -> None:
     """Two processes run a node called /twin: both are listed, and the operator is warned."""
     for _ in range(2):
@@ -195,6 +200,7 @@ def test_node_list_prints_a_shared_name_once_per_node_and_warns(start) -> None:
     wait_until(both_listed, timeout=60, interval=0.5, message=lambda: f"/twin twice in `ros2 node list`: {seen}")
     assert ("WARNING: Be aware that there are nodes in the graph that share an exact name, which can have "
             "unintended side effects.") in seen
+
 
 def test_interface_show_prints_the_definition_with_nested_types() -> None:
     text = (REPO / "src" / "maglev_msgs" / "msg" / "ControlVoltage.msg").read_text()
