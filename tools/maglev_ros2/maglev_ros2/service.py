@@ -75,9 +75,10 @@ def service_call(options: argparse.Namespace) -> int:
     except (AttributeError, TypeError) as error:
         print(f"Failed to populate field: {error}", file=sys.stderr)
         return 1
-    # SIGTERM ends the call as SIGINT does: quietly, status 0. rclpy's handlers turn both signals into a
-    # shutdown of the context, after which ros2cli's verbs (topic echo, hz, service call -r) leave their
-    # loop and return normally; a supervisor stopping a repeated call (launch, systemd) is no error.
+    # SIGTERM ends the call as SIGINT does: quietly, status 0, not 143. rclpy.init() installs handlers for
+    # both that shut the context down instead of killing the process, so rclpy-based tools (ros2cli's verbs,
+    # and topic echo/hz here) end their loop and return normally; 143 is the shell's code for a process the
+    # signal killed, which this one is not, and a supervisor stopping a call (launch, systemd) is no error.
     try:
         with graph_node(0.0) as node:
             try:
