@@ -3,10 +3,12 @@
 Per case (hs77, the packaged monitor with its default method and magnet part),
 the simulator output is pushed into the rolling monitor one hop at a time, as
 the node receives it, and every push that completes a window is timed (wall).
-With two DN workers the slowest update must stay within half a hop, so an
-alarm is never late by more than that.  Cases: the demo (linear transient,
-then the magnets' nonlinear section, 4 s windows), a random German-high
-response at 350 km/h and a 20 m / 6 mm harmonic at 600 km/h (8 s windows;
+With two DN workers (their fork server prepared first, as the monitor node
+does) the slowest update must stay within half a hop, so an alarm is never
+late by more than that.  Cases: the demo (linear transient,
+then the magnets' nonlinear section, 4 s windows), a random German-low
+response at 200 km/h (German high at 350 km/h loses levitation within a
+second) and a 20 m / 6 mm harmonic at 600 km/h (8 s windows;
 the magnets gate the DNs open, so every channel is analysed).
 
 Quoted as a ratio to a plain Python loop measured in the same run (10^6
@@ -28,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from maglev_monitor.rolling import Monitor
+from maglev_monitor.rolling import Monitor, prepare_workers
 from maglev_monitor.sweep import channel_series, magnet_layout_of_run, magnet_series, monitor_config
 from maglev_sim.runner import run
 from maglev_sim.scenario import load_scenario, parse_scenario
@@ -37,8 +39,8 @@ ROOT = Path(__file__).resolve().parents[1]
 WORKERS = 2
 CASES: dict[str, tuple[Any, float]] = {
     "demo (4 s windows)": ("hs77_demo_sections", 4.0),
-    "German high, 350 km/h": ({"vehicle": "hs77", "speed_kmh": 350.0, "duration": 16.0, "track": {"components": [
-        {"type": "german_spectrum", "level": "high", "direction": "vertical", "seed": 1, "rails": "identical"}]}},
+    "German low, 200 km/h": ({"vehicle": "hs77", "speed_kmh": 200.0, "duration": 16.0, "track": {"components": [
+        {"type": "german_spectrum", "level": "low", "direction": "vertical", "seed": 1, "rails": "identical"}]}},
         8.0),
     "20 m / 6 mm, 600 km/h": ({"vehicle": "hs77", "speed_kmh": 600.0, "duration": 16.0, "track": {"components": [
         {"type": "harmonic", "direction": "vertical", "wavelength": 20.0, "amplitude": 0.006}]}}, 8.0),
@@ -76,12 +78,15 @@ def update_times(scenario: Any, window_s: float, workers: int) -> dict[str, Any]
                 times.append(time.perf_counter() - started)
     finally:
         monitor.close()
+    if not times:
+        raise SystemExit(f"no monitor update: the run ended after {n} samples ({result.events[:1]})")
     return {"updates": len(times), "hop_s": config.hop_s, "window_s": config.window_s,
             "median_ms": 1e3 * float(np.median(times)), "slowest_ms": 1e3 * max(times),
             "slowest_of_hop": max(times) / config.hop_s}
 
 
 def main() -> int:
+    prepare_workers()  # as the monitor node does before it subscribes: no update waits for the workers' imports
     floor = plain_loop_s()
     print(f"plain loop (10^6 adds): {1e3 * floor:.1f} ms")
     cases = {}
