@@ -91,7 +91,7 @@ def test_report_figures_follow_their_definitions() -> None:
 @cache
 def case(family: str, **keys) -> dict:
     """One corpus case of hs77 (16 s), as the calibration runs it."""
-    base = {"harmonic": {"speed_kmh": 600.0}, "sections": {"speed_kmh": 600.0},
+    base = {"harmonic": {"speed_kmh": 600.0}, "sections": {"speed_kmh": 600.0}, "random": {"speed_kmh": 200.0},
             "kp": {"speed_kmh": 350.0}, "defect": {"speed_kmh": 200.0}}[family]
     corpus = parse_corpus({"methods": [DEFAULT, OLD], "families": [
         {"name": family, "base": {"vehicle": "hs77", **base}, "vary": {k: [v] for k, v in keys.items()}}]}, "t")
@@ -132,6 +132,17 @@ def test_a_deep_defect_is_critical_and_a_shallow_long_one_normal() -> None:
     rows = window_table([shallow])
     assert all(truth_class(r) == "linear" for r in rows), [r["nu"] for r in rows]
     assert max(levels(shallow)) == 0 and max(levels(shallow, OLD)) >= 1  # the DN alone alarmed here
+
+
+@pytest.mark.slow
+def test_a_german_spectrum_and_the_packaged_sensors_clip_the_converters_and_read_critical() -> None:
+    """Both clip their converters on the vehicle and the twin: forced nonlinear, and the monitor says so."""
+    for result in (case("random", level="low", seed=2),
+                   case("harmonic", amplitude=0.001, wavelength=100.0, sensors="default", seed=3)):
+        rows = window_table([result])
+        assert all(r["twin_out_of_range"] and truth_class(r) == "nonlinear" for r in rows)
+        assert all(r["levitation_saturation"] > 0.3 for r in rows) and set(levels(result)) == {2}
+        assert not result["vehicle_events"]
 
 
 @pytest.mark.slow
