@@ -23,7 +23,7 @@ import pytest
 import websockets.exceptions
 import websockets.sync.client
 from network import LS20, containers, matched, simulator_command
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
 from rosnode import RosTestNode
 from rosproc import RosProcess, wait_until
 
@@ -259,7 +259,8 @@ def test_relayed_cdn_equals_what_a_ros_reader_of_the_monitor_got(relayed: Relaye
 def test_a_client_connecting_late_gets_the_layout_the_events_and_the_held_alarms(relayed: Relayed) -> None:
     assert relayed.ros_latched[topics.LAYOUT] and relayed.ros_latched[topics.EVENTS], relayed.ros_latched
     for topic, messages in relayed.ros_latched.items():  # the same messages, in order, none repeated
-        assert [serialize_message(m) for m in relayed.late.get(topic, [])] == [serialize_message(m) for m in messages]
+        # by their text: NaN fields (a value not available) equal each other there, and CDR padding may not
+        assert [repr(m) for m in relayed.late.get(topic, [])] == [repr(m) for m in messages], topic
     layout = relayed.late[topics.LAYOUT][0]
     assert layout.vehicle == "ls20" and len(layout.control_points) == len(relayed.series["gap"][0])
 
