@@ -280,6 +280,15 @@ def late_since(report: DiagnosticArray) -> int:
                  if kv.key == "late_since_step"), -1)
 
 
+def smooth_ls20(tmp_path: Path, duration: float) -> tuple[Path, list, object]:
+    """A smooth-track ls20 at rest: its scenario file, layout, and the last control point's own controller."""
+    smooth = tmp_path / "ls20_smooth.yaml"
+    smooth.write_text(f"vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: {duration}\n")
+    scenario = load_scenario(str(smooth))
+    layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
+    return smooth, layout, make_controllers(layout, scenario.gains)[layout[-1].id]
+
+
 def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(start, ros: RosTestNode,
                                                                                 tmp_path: Path) -> None:
     """One control point answers each frame only when the next one comes: 1 voltage in 20 is late, always.
@@ -292,12 +301,8 @@ def test_real_time_mode_measures_its_capacity_and_warns_when_voltages_are_late(s
     levitation: that report is then the ERROR naming it. The simulator waits for the listener, so
     even a run that ends within a second of its start reports to it.
     """
-    smooth = tmp_path / "ls20_smooth.yaml"
-    smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 60.0\n")
-    scenario = load_scenario(str(smooth))
-    layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
+    smooth, layout, controller = smooth_ls20(tmp_path, 60.0)
     late_point = layout[-1]
-    controller = make_controllers(layout, scenario.gains)[late_point.id]
     # The tardy point and the listener share one node (one participant to discover).
     voltages = ros.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
     held: list[ControlVoltage] = []
@@ -365,12 +370,8 @@ def test_real_time_falls_back_to_lockstep_or_stops_cleanly_once_voltages_are_lat
     The silent point makes 1 voltage in 20 late from the first real-time step on, whatever the machine;
     a limit of 4 % over 0.1 s is passed 0.1 s into real time, well before the point's 2 s timeout.
     """
-    smooth = tmp_path / "ls20_smooth.yaml"
-    smooth.write_text("vehicle: ls20\nmagnet_type: ems\nspeed_kmh: 0.0\nduration: 3.0\n")
-    scenario = load_scenario(str(smooth))
-    layout = Simulation(scenario.model, scenario.with_duration(0.01)).layout
+    smooth, layout, controller = smooth_ls20(tmp_path, 3.0)
     silent = layout[-1]
-    controller = make_controllers(layout, scenario.gains)[silent.id]
     voltages = ros.node.create_publisher(ControlVoltage, topics.VOLTAGE, CONTROL_LOOP)
 
     def respond(frame: SensorFrame) -> None:  # the silent point answers the lockstep start only
