@@ -67,7 +67,7 @@ def update_times(scenario: Any, window_s: float, workers: int) -> dict[str, Any]
     config = monitor_config({"config": "hs77", "window": window_s, "hop": 1.0})
     samples = {**channel_series(config, result), **magnet_series(config, result)}
     n, hop = next(iter(samples.values())).shape[0], config.hop_samples
-    monitor = Monitor(config, workers=workers, magnets=magnet_layout_of_run(result))
+    monitor = Monitor(config, workers=workers, magnets=magnet_layout_of_run(config, result))
     times = []
     try:
         for lo in range(0, n - hop + 1, hop):

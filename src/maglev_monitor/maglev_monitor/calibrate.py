@@ -39,7 +39,6 @@ specification, so an interrupted calibration resumes.
 from __future__ import annotations
 
 import argparse
-import csv
 import hashlib
 import itertools
 import json
@@ -59,6 +58,16 @@ from maglev_common.validation import ConfigError, load_yaml_file
 
 from .config import MonitorConfig
 from .linearity import MAGNET_KEYS, magnet_linearity
+from .sweep import (
+    channel_series,
+    magnet_layout_of_run,
+    magnet_series,
+    monitor_config,
+    parallel_parser,
+    run_gap_alarms,
+    run_monitor,
+    write_csv,
+)
 from .truth import ground_truth, run_pair, window_bounds
 
 PACKAGED = Path(__file__).resolve().parent / "corpora"
@@ -190,9 +199,7 @@ def case_key(spec: dict[str, Any]) -> str:
 
 def magnet_rows(config: MonitorConfig, result: Any, bounds: list[tuple[int, int]]) -> list[dict[str, float]]:
     """Per window: each kind's force share and saturation from what the monitor receives."""
-    from .sweep import magnet_layout_of_run, magnet_series
-
-    layout, blocks = magnet_layout_of_run(result), magnet_series(config, result)
+    layout, blocks = magnet_layout_of_run(config, result), magnet_series(config, result)
     gap, current, force, voltage = (blocks[k] for k in MAGNET_KEYS)
     rows = []
     for lo, hi in bounds:
@@ -209,12 +216,10 @@ def lead_times(config: MonitorConfig, result: Any) -> dict[str, float | None]:
     """For a run that lost its vehicle: how long before the loss the magnet alarm and the gap margin
     first raised WARNING and CRITICAL, as the live monitor raises them (None: never)."""
     from .magnet_alarm import MagnetAlarm
-    from .sweep import magnet_layout_of_run, magnet_series, run_gap_alarms
-
     if not result.events:
         return {}
     loss = result.events[0].time
-    layout = magnet_layout_of_run(result)
+    layout = magnet_layout_of_run(config, result)
     blocks = magnet_series(config, result)
     n = blocks["magnet_gap"].shape[0]
     stamps = np.rint(np.arange(n) * 1e9 / config.source_rate_hz).astype(np.int64)
@@ -232,8 +237,6 @@ def lead_times(config: MonitorConfig, result: Any) -> dict[str, float | None]:
 def run_case(spec: dict[str, Any]) -> dict[str, Any]:
     """One case: the twin pair, the truth and every method's monitor windows (a JSON-able dict)."""
     from .rolling import CDN_SOURCE
-    from .sweep import channel_series, monitor_config, run_monitor
-
     t0 = time.perf_counter()
     config = monitor_config(spec["monitor"])
     pair = run_pair(spec["scenario"], spec["family"])
@@ -329,19 +332,7 @@ def window_table(results: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> None:
-    columns: list[str] = []
-    for row in rows:
-        columns += [k for k in row if k not in columns]
-    with path.open("w", newline="") as stream:
-        writer = csv.DictWriter(stream, fieldnames=columns)
-        writer.writeheader()
-        writer.writerows(rows)
-
-
 def build_parser() -> argparse.ArgumentParser:
-    from .sweep import parallel_parser
-
     return parallel_parser("calibrate", __doc__.split("\n\n")[0], "corpus",
                            "corpus YAML path or packaged corpus name (e.g. hs77)")
 

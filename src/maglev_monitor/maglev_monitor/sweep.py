@@ -84,6 +84,7 @@ from .linearity import MAGNET_KEYS, MagnetLayout
 from .methods import method_problem
 from .rolling import CDN_SOURCE, Monitor
 from .sources import ControlPointInfo, Layout, bind_accelerations, bind_forces, read_accelerations, read_forces
+from .stream import magnet_layout
 
 CACHE_VERSION = 7  # bump when a change alters case results
 TRACK_KEYS = ("wavelength", "amplitude", "direction", "phase")
@@ -250,7 +251,7 @@ def layout_of_run(config: MonitorConfig, result) -> Layout:
     """An in-process run's vehicle layout as the monitor sees it (what the layout message carries)."""
     return Layout(result.scenario.model.name, 1.0 / config.source_rate_hz, tuple(
         ControlPointInfo(c["id"], c["name"], c["kind"], c["body"], c["nominal_gap"], c["current_min"],
-                         c["current_max"]) for c in result.layout))
+                         c["current_max"], c["voltage_limit"]) for c in result.layout))
 
 
 def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
@@ -261,11 +262,9 @@ def run_gap_alarms(config: MonitorConfig, result) -> list[GapAlarm]:
     return margin.push(0, stamps, gaps)
 
 
-def magnet_layout_of_run(result) -> MagnetLayout:
-    """What the magnet value needs of an in-process run's layout (the node reads it from the layout message)."""
-    return MagnetLayout(tuple(c["kind"] for c in result.layout), *(
-        np.array([c[key] for c in result.layout], dtype=float) for key in ("current_min", "current_max",
-                                                                          "voltage_limit")))
+def magnet_layout_of_run(config: MonitorConfig, result) -> MagnetLayout:
+    """What the magnet value needs of an in-process run's layout, read as the node reads the layout message."""
+    return magnet_layout(layout_of_run(config, result))
 
 
 def magnet_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
@@ -281,7 +280,7 @@ def magnet_series(config: MonitorConfig, result) -> dict[str, np.ndarray]:
 
 def run_monitor(config: MonitorConfig, result) -> list:
     """The monitor's updates over an in-process run: its channels and, for the magnet part, its magnets."""
-    return Monitor(config, magnets=magnet_layout_of_run(result)).push(
+    return Monitor(config, magnets=magnet_layout_of_run(config, result)).push(
         {**channel_series(config, result), **magnet_series(config, result)})
 
 

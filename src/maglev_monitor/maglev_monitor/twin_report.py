@@ -15,31 +15,25 @@ thresholds over nu).  Exit status 0; 2 for a bad scenario or configuration.
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 import sys
 from collections.abc import Sequence
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from maglev_common.validation import ConfigError, load_yaml_file, parse_yaml_text
+from maglev_common.validation import ConfigError
 
 from .config import MonitorConfig
 from .rolling import CDN_SOURCE
+from .sweep import monitor_config, run_monitor, write_csv
 from .truth import ground_truth, run_pair
-
-COLUMNS = ("end_s", "nu", "label", "cdn", "level", "twin_cdn", "twin_level", "gap_excursion")
 
 
 def scenario_mapping(name_or_path: str) -> dict[str, Any]:
     """The scenario file's mapping (a packaged name such as ``hs77_demo_sections``, or a path)."""
-    if not name_or_path.endswith((".yaml", ".yml")) and "/" not in name_or_path:
-        packaged = resources.files("maglev_sim") / "scenarios" / f"{name_or_path}.yaml"
-        if not packaged.is_file():
-            raise ConfigError(name_or_path, "<file>", "no such scenario file or packaged scenario")
-        return parse_yaml_text(packaged.read_text(encoding="utf-8"), name_or_path)
-    return load_yaml_file(Path(name_or_path))
+    from maglev_sim.scenario import read_scenario
+
+    return read_scenario(name_or_path)[0]
 
 
 def _cdn(update: Any) -> float:
@@ -48,8 +42,6 @@ def _cdn(update: Any) -> float:
 
 def timeline(config: MonitorConfig, mapping: dict[str, Any], stream=None) -> list[dict[str, Any]]:
     """Per window: nu, its label, and each run's CDN and level."""
-    from .sweep import run_monitor
-
     stream = stream or sys.stderr
     stream.write(f"[truth] running the vehicle and its linearised twin ({mapping.get('duration')} s each)\n")
     pair = run_pair(mapping, "truth")
@@ -75,13 +67,6 @@ def peaks(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
             "linear_windows": len(linear),
             "linear_windows_above_warning": sum(r["cdn"] > 0.1 for r in linear),
             "max_gap_excursion": max((r["gap_excursion"] for r in rows), default=math.nan)}
-
-
-def write_csv(rows: Sequence[dict[str, Any]], path: Path) -> None:
-    with path.open("w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=COLUMNS)
-        writer.writeheader()
-        writer.writerows(rows)
 
 
 def plot(rows: Sequence[dict[str, Any]], config: MonitorConfig, path: Path, title: str) -> None:
@@ -126,8 +111,6 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     import json
-
-    from .sweep import monitor_config
 
     args = build_parser().parse_args(argv)
     try:

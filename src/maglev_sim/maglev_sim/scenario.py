@@ -75,6 +75,15 @@ class Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     """Read and validate a scenario file (packaged name such as ``hs77_smooth`` or a path)."""
+    data, source, base_dir = read_scenario(path)
+    return parse_scenario(data, source, base_dir)
+
+
+def read_scenario(path: str | Path) -> tuple[dict[str, Any], str, Path]:
+    """A scenario file's mapping, unvalidated, with its source name and folder (for a packaged name or a path).
+
+    For those who change the mapping before it is parsed (the linearised twin of a scenario).
+    """
     text = str(path)
     if not text.endswith((".yaml", ".yml")) and "/" not in text:
         from importlib import resources
@@ -83,10 +92,9 @@ def load_scenario(path: str | Path) -> Scenario:
         if not res.is_file():
             raise ConfigError(text, "<file>", "no such scenario file or packaged scenario")
         source = f"scenarios/{text}.yaml"
-        return parse_scenario(parse_yaml_text(res.read_text(encoding="utf-8"), source), source,
-                              Path(str(res)).parent)
+        return parse_yaml_text(res.read_text(encoding="utf-8"), source), source, Path(str(res)).parent
     p = Path(text)
-    return parse_scenario(load_yaml_file(p), str(p), p.parent)
+    return load_yaml_file(p), str(p), p.parent
 
 
 def parse_scenario(data: dict[str, Any], source: str, base_dir: Path | None = None) -> Scenario:
